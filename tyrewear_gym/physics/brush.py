@@ -1,0 +1,105 @@
+"""Brush tyre model with a parabolic pressure distribution and combined slip.
+
+MODEL.md section 2; thesis 6.2 after Svendenius (2007, ch. 4) and Pacejka (2012, ch. 3). With
+slip stiffnesses ``Cx = 2 cx a^2`` and ``Cy = 2 cy a^2`` and the normalised slip
+
+    psi = sqrt((Cx sigma_x)^2 + (Cy sigma_y)^2) / (3 mu_s Fz),
+
+the adhesion region carries ``F_adh = C sigma (1 - psi)^2`` and the sliding region, which holds
+the normal load ``Fz_slide = Fz psi^2 (3 - 2 psi)``, carries ``mu_k Fz_slide`` against the slip
+velocity (thesis 6-24). For ``psi >= 1`` the whole patch slides. The contact half-length grows
+with load, ``a = a0 sqrt(Fz / Fz0)``, so ``psi`` does not depend on load and wear is proportional
+to it, as the thesis finds.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import ArrayLike
+
+from ._arrays import broadcast_inputs, shaped
+from .params import TyreParams
+
+
+@njit(cache=True)
+def contact_half_length_kernel(fz: float, a0: float, fz0: float) -> float:
+    """Contact half-length, m: ``a = a0 sqrt(Fz / Fz0)`` (MODEL.md section 2), 0 off the ground."""
+    return a0 * math.sqrt(max(fz, 0.0) / fz0)
+
+
+@njit(cache=True)
+def brush_kernel(sigma_x: float, sigma_y: float, fz: float, mu_s: float, mu_k: float,
+                 a0: float, fz0: float, cx: float, cy: float):
+    """Brush-model forces for one tyre.
+
+    Returns ``(fx, fy, fx_adh, fy_adh, fx_slide, fy_slide, fz_slide, psi)``, N (psi unitless).
+    """
+    if fz <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    a = contact_half_length_kernel(fz, a0, fz0)
+    tx = 2.0 * cx * a * a * sigma_x
+    ty = 2.0 * cy * a * a * sigma_y
+    psi = math.hypot(tx, ty) / (3.0 * mu_s * fz)
+    if psi < 1.0:
+        adhesion = (1.0 - psi) ** 2
+        fx_adh, fy_adh = tx * adhesion, ty * adhesion
+        fz_slide = fz * psi * psi * (3.0 - 2.0 * psi)
+    else:
+        fx_adh, fy_adh = 0.0, 0.0
+        fz_slide = fz
+    # Direction of the slip velocity (thesis 6-24); atan2 keeps a locked wheel finite.
+    beta = math.atan2(sigma_y, sigma_x)
+    fx_slide = math.cos(beta) * mu_k * fz_slide
+    fy_slide = math.sin(beta) * mu_k * fz_slide
+    return (fx_adh + fx_slide, fy_adh + fy_slide, fx_adh, fy_adh, fx_slide, fy_slide,
+            fz_slide, psi)
+
+
+@njit(cache=True)
+def _brush_loop(sx, sy, fz, mu_s, mu_k, a0, fz0, cx, cy, out):
+    for i in range(sx.size):
+        r = brush_kernel(sx[i], sy[i], fz[i], mu_s[i], mu_k[i], a0, fz0, cx, cy)
+        for j in range(8):
+            out[j, i] = r[j]
+
+
+@dataclasses.dataclass(frozen=True)
+class BrushForces:
+    """Forces of the brush model, N, each with the broadcast shape of the inputs.
+
+    ``fx``, ``fy`` are the totals; ``*_adh`` the adhesion parts; ``*_slide`` the sliding parts;
+    ``fz_slide`` the normal load carried by the sliding region; ``psi`` the normalised slip.
+    """
+
+    fx: np.ndarray
+    fy: np.ndarray
+    fx_adh: np.ndarray
+    fy_adh: np.ndarray
+    fx_slide: np.ndarray
+    fy_slide: np.ndarray
+    fz_slide: np.ndarray
+    psi: np.ndarray
+
+
+def brush_forces(sigma_x: ArrayLike, sigma_y: ArrayLike, fz: ArrayLike, mu_s: ArrayLike,
+                 mu_k: ArrayLike, params: TyreParams = TyreParams()) -> BrushForces:
+    """Brush-model tyre forces (MODEL.md section 2).
+
+    Args:
+        sigma_x, sigma_y: theoretical slip (see :func:`~tyrewear_gym.physics.theoretical_slip`).
+        fz: normal load, N; ``fz <= 0`` (wheel in the air) gives zero forces.
+        mu_s: static friction, the adhesion limit (> 0).
+        mu_k: sliding friction (> 0).
+        params: the tyre, for ``a0``, ``fz0``, ``cx`` and ``cy``.
+    """
+    shape, flat = broadcast_inputs(sigma_x=sigma_x, sigma_y=sigma_y, fz=fz, mu_s=mu_s, mu_k=mu_k)
+    for name, arr in zip(("mu_s", "mu_k"), flat[3:]):
+        if arr.size and arr.min() <= 0:
+            raise ValueError(f"{name} must be > 0, got {arr[arr <= 0][0]!r}")
+    out = np.empty((8, flat[0].size))
+    _brush_loop(*flat, params.a0, params.fz0, params.cx, params.cy, out)
+    return BrushForces(*(shaped(shape, row) for row in out))

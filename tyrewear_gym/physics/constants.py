@@ -1,0 +1,17 @@
+"""Physical constants shared by the models (SI units)."""
+
+#: Standard atmospheric pressure, Pa. Gauge pressure = absolute pressure - ``P_ATM``.
+P_ATM: float = 101_325.0
+
+#: Molar gas constant, J/(mol K).
+R_GAS: float = 8.314_462_618
+
+#: Standard gravity, m/s^2.
+G: float = 9.806_65
+
+#: Speed below which slip quantities are regularised, m/s. Keeps slip finite at standstill
+#: (MODEL.md section 1, ``v_eps``); small enough not to change any force above walking pace.
+V_EPS: float = 0.1
+
+#: Smallest denominator in slip-form conversions (MODEL.md section 1, ``eps``).
+SLIP_EPS: float = 1e-6

@@ -1,0 +1,89 @@
+"""Tyre-road friction (MODEL.md section 3; thesis 4.3, 4-9 and 6-39, Table 6.2).
+
+Savkoor's law ``mu(P, v) = (P_ref / P)^k mu0 / (1 + a_mu |v|)`` gives the *sliding* friction
+from the gauge inflation pressure ``P`` and the sliding speed ``v``. The static (adhesion-limit)
+friction is the same law at the reference state, ``mu_s = mu0``, independent of pressure. A road
+surface factor (dry 1.0) scales both. Coulomb and Stribeck laws are the thesis' alternatives.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import ArrayLike
+
+from ._arrays import broadcast_inputs, require_positive, shaped
+from .params import FrictionLaw, TyreParams
+
+_SAVKOOR = int(FrictionLaw.SAVKOOR)
+_COULOMB = int(FrictionLaw.COULOMB)
+
+
+@njit(cache=True)
+def savkoor_kernel(pressure: float, slip_speed: float, mu0: float, k: float, a_mu: float,
+                   p_ref: float) -> float:
+    """Savkoor's sliding friction (thesis 4-9): ``(P_ref / P)^k mu0 / (1 + a_mu |v|)``."""
+    return (p_ref / pressure) ** k * mu0 / (1.0 + a_mu * abs(slip_speed))
+
+
+@njit(cache=True)
+def stribeck_kernel(slip_speed: float, mu_s: float, mu_c: float, v_s: float) -> float:
+    """Stribeck friction (thesis 4.3.2): ``mu_c + (mu_s - mu_c) exp(-(v / v_s)^2)``."""
+    return mu_c + (mu_s - mu_c) * math.exp(-((slip_speed / v_s) ** 2))
+
+
+@njit(cache=True)
+def friction_kernel(pressure: float, slip_speed: float, surface: float, c) -> tuple[float, float]:
+    """Static and sliding friction ``(mu_s, mu_k)`` under the law ``c.friction_law``."""
+    law = int(c.friction_law)
+    if law == _SAVKOOR:
+        mu_k = savkoor_kernel(pressure, slip_speed, c.mu0, c.k, c.a_mu, c.p_ref)
+    elif law == _COULOMB:
+        mu_k = c.mu0
+    else:
+        mu_k = stribeck_kernel(slip_speed, c.mu0, c.stribeck_mu_c, c.stribeck_speed)
+    return surface * c.mu0, surface * mu_k
+
+
+@njit(cache=True)
+def _savkoor_loop(p, v, mu0, k, a_mu, p_ref, out):
+    for i in range(p.size):
+        out[i] = savkoor_kernel(p[i], v[i], mu0, k, a_mu, p_ref)
+
+
+@njit(cache=True)
+def _friction_loop(p, v, surface, c, mu_s, mu_k):
+    for i in range(p.size):
+        mu_s[i], mu_k[i] = friction_kernel(p[i], v[i], surface[i], c)
+
+
+def savkoor_mu(pressure: ArrayLike, slip_speed: ArrayLike,
+               params: TyreParams = TyreParams()) -> np.ndarray:
+    """Savkoor's sliding friction coefficient (thesis 4-9, Table 6.2).
+
+    Args:
+        pressure: gauge inflation pressure, Pa (> 0).
+        slip_speed: sliding speed of the tread on the road, m/s.
+        params: the tyre, for ``mu0``, ``k``, ``a_mu`` and ``p_ref``.
+    """
+    shape, (p, v) = broadcast_inputs(pressure=pressure, slip_speed=slip_speed)
+    require_positive("pressure", p)
+    out = np.empty_like(p)
+    _savkoor_loop(p, v, params.mu0, params.k, params.a_mu, params.p_ref, out)
+    return shaped(shape, out)
+
+
+def friction_coefficients(pressure: ArrayLike, slip_speed: ArrayLike, surface: ArrayLike = 1.0,
+                          params: TyreParams = TyreParams()) -> tuple[np.ndarray, np.ndarray]:
+    """Static and sliding friction ``(mu_s, mu_k)`` under ``params.friction_law``.
+
+    ``surface`` is the road's friction factor (dry 1.0; wet, snow, ice lower), > 0.
+    """
+    shape, (p, v, s) = broadcast_inputs(pressure=pressure, slip_speed=slip_speed, surface=surface)
+    require_positive("pressure", p)
+    require_positive("surface", s)
+    mu_s, mu_k = np.empty_like(p), np.empty_like(p)
+    _friction_loop(p, v, s, params.consts(), mu_s, mu_k)
+    return shaped(shape, mu_s), shaped(shape, mu_k)

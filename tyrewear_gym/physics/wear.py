@@ -1,0 +1,83 @@
+"""Archard wear and tread geometry (MODEL.md section 7; thesis 4-1, 4-2, 6-33, 7-5).
+
+Archard (1953): the worn volume is proportional to the sliding-friction work,
+``dQ = K dW / H``. Tread depth follows from the worn volume by inverting the Dunlop reference's
+annulus, ``Q = a_c pi W (R_new^2 - R^2)``, so a tyre worn by ``reference_wear_volume`` has exactly
+``tread_min`` left.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import ArrayLike
+
+from ._arrays import broadcast_inputs, require_positive, shaped
+from .params import TyreParams
+
+
+@njit(cache=True)
+def archard_kernel(sliding_work: float, archard_k: float, hardness: float) -> float:
+    """Worn volume, m^3, from sliding-friction work in J: ``Q = K W / H`` (thesis 4-2)."""
+    return archard_k * sliding_work / hardness
+
+
+@njit(cache=True)
+def tread_depth_kernel(wear_volume: float, c) -> float:
+    """Tread depth left, m, after ``wear_volume`` m^3 is worn off (negative past the carcass
+    line is allowed: the tyre is then simply far beyond ``tread_min``)."""
+    r_sq = c.r_new * c.r_new - wear_volume / (c.land_ratio * math.pi * c.width)
+    return c.tread_new - (c.r_new - math.sqrt(max(r_sq, 0.0)))
+
+
+@njit(cache=True)
+def projected_life_kernel(tread_depth_m: float, wear_rate: float, c) -> float:
+    """Distance left until ``tread_min``, m, at ``wear_rate`` m^3/m (> 0).
+
+    The tread band ``a_c 2 pi R W`` loses depth at ``wear_rate / (a_c 2 pi R W)`` per metre.
+    """
+    radius = max(c.r_new - (c.tread_new - tread_depth_m), c.tread_new)
+    band_area = c.land_ratio * 2.0 * math.pi * radius * c.width
+    return max(tread_depth_m - c.tread_min, 0.0) * band_area / wear_rate
+
+
+@njit(cache=True)
+def _projected_life_loop(d, r, c, out):
+    for i in range(d.size):
+        out[i] = projected_life_kernel(d[i], r[i], c)
+
+
+@njit(cache=True)
+def _tread_depth_loop(q, c, out):
+    for i in range(q.size):
+        out[i] = tread_depth_kernel(q[i], c)
+
+
+def archard_wear(sliding_work: ArrayLike, params: TyreParams = TyreParams()) -> np.ndarray:
+    """Archard wear volume, m^3, of ``sliding_work`` J of sliding friction (thesis 4-2)."""
+    shape, (w,) = broadcast_inputs(sliding_work=sliding_work)
+    if w.size and w.min() < 0:
+        raise ValueError(f"sliding_work must be >= 0, got {w[w < 0][0]!r}")
+    return shaped(shape, archard_kernel(w, params.archard_k, params.hardness))
+
+
+def tread_depth(wear_volume: ArrayLike, params: TyreParams = TyreParams()) -> np.ndarray:
+    """Tread depth left, m, after ``wear_volume`` m^3 of wear (MODEL.md section 7)."""
+    shape, (q,) = broadcast_inputs(wear_volume=wear_volume)
+    if q.size and q.min() < 0:
+        raise ValueError(f"wear_volume must be >= 0, got {q[q < 0][0]!r}")
+    out = np.empty_like(q)
+    _tread_depth_loop(q, params.consts(), out)
+    return shaped(shape, out)
+
+
+def projected_life(tread_depth_m: ArrayLike, wear_rate: ArrayLike,
+                   params: TyreParams = TyreParams()) -> np.ndarray:
+    """Distance left until ``tread_min``, m, at a wear rate in m^3 per m driven (> 0)."""
+    shape, (d, r) = broadcast_inputs(tread_depth=tread_depth_m, wear_rate=wear_rate)
+    require_positive("wear_rate", r)
+    out = np.empty_like(d)
+    _projected_life_loop(d, r, params.consts(), out)
+    return shaped(shape, out)
