@@ -6,7 +6,7 @@ which the vehicle's compiled step calls directly); the array functions here loop
 """
 
 from .brush import BrushForces, brush_forces
-from .constants import G, P_ATM, R_GAS
+from .constants import P_ATM, R_GAS, G
 from .friction import friction_coefficients, savkoor_mu
 from .params import FrictionLaw, TyreConsts, TyreParams
 from .pressure import gauge_pressure

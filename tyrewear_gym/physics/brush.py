@@ -18,20 +18,20 @@ import dataclasses
 import math
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike
 
 from ._arrays import broadcast_inputs, shaped
+from ._jit import kernel
 from .params import TyreParams
 
 
-@njit(cache=True)
+@kernel
 def contact_half_length_kernel(fz: float, a0: float, fz0: float) -> float:
     """Contact half-length, m: ``a = a0 sqrt(Fz / Fz0)`` (MODEL.md section 2), 0 off the ground."""
     return a0 * math.sqrt(max(fz, 0.0) / fz0)
 
 
-@njit(cache=True)
+@kernel
 def brush_kernel(sigma_x: float, sigma_y: float, fz: float, mu_s: float, mu_k: float,
                  a0: float, fz0: float, cx: float, cy: float):
     """Brush-model forces for one tyre.
@@ -43,7 +43,7 @@ def brush_kernel(sigma_x: float, sigma_y: float, fz: float, mu_s: float, mu_k: f
     a = contact_half_length_kernel(fz, a0, fz0)
     tx = 2.0 * cx * a * a * sigma_x
     ty = 2.0 * cy * a * a * sigma_y
-    psi = math.hypot(tx, ty) / (3.0 * mu_s * fz)
+    psi = math.sqrt(tx * tx + ty * ty) / (3.0 * mu_s * fz)
     if psi < 1.0:
         adhesion = (1.0 - psi) ** 2
         fx_adh, fy_adh = tx * adhesion, ty * adhesion
@@ -51,15 +51,17 @@ def brush_kernel(sigma_x: float, sigma_y: float, fz: float, mu_s: float, mu_k: f
     else:
         fx_adh, fy_adh = 0.0, 0.0
         fz_slide = fz
-    # Direction of the slip velocity (thesis 6-24); atan2 keeps a locked wheel finite.
-    beta = math.atan2(sigma_y, sigma_x)
-    fx_slide = math.cos(beta) * mu_k * fz_slide
-    fy_slide = math.sin(beta) * mu_k * fz_slide
+    # Along the slip velocity, beta = atan2(sigma_y, sigma_x) (thesis 6-24), written as the
+    # unit vector sigma / |sigma|; with no slip there is no sliding region (fz_slide = 0).
+    magnitude = math.sqrt(sigma_x * sigma_x + sigma_y * sigma_y)
+    scale = mu_k * fz_slide / magnitude if magnitude > 0.0 else 0.0
+    fx_slide = sigma_x * scale
+    fy_slide = sigma_y * scale
     return (fx_adh + fx_slide, fy_adh + fy_slide, fx_adh, fy_adh, fx_slide, fy_slide,
             fz_slide, psi)
 
 
-@njit(cache=True)
+@kernel
 def _brush_loop(sx, sy, fz, mu_s, mu_k, a0, fz0, cx, cy, out):
     for i in range(sx.size):
         r = brush_kernel(sx[i], sy[i], fz[i], mu_s[i], mu_k[i], a0, fz0, cx, cy)

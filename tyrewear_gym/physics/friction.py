@@ -11,30 +11,31 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike
 
 from ._arrays import broadcast_inputs, require_positive, shaped
+from ._jit import kernel
 from .params import FrictionLaw, TyreParams
 
 _SAVKOOR = int(FrictionLaw.SAVKOOR)
 _COULOMB = int(FrictionLaw.COULOMB)
 
 
-@njit(cache=True)
+@kernel
 def savkoor_kernel(pressure: float, slip_speed: float, mu0: float, k: float, a_mu: float,
                    p_ref: float) -> float:
     """Savkoor's sliding friction (thesis 4-9): ``(P_ref / P)^k mu0 / (1 + a_mu |v|)``."""
-    return (p_ref / pressure) ** k * mu0 / (1.0 + a_mu * abs(slip_speed))
+    # exp(k log x) is x**k at a third of the cost of a general power.
+    return math.exp(k * math.log(p_ref / pressure)) * mu0 / (1.0 + a_mu * abs(slip_speed))
 
 
-@njit(cache=True)
+@kernel
 def stribeck_kernel(slip_speed: float, mu_s: float, mu_c: float, v_s: float) -> float:
     """Stribeck friction (thesis 4.3.2): ``mu_c + (mu_s - mu_c) exp(-(v / v_s)^2)``."""
     return mu_c + (mu_s - mu_c) * math.exp(-((slip_speed / v_s) ** 2))
 
 
-@njit(cache=True)
+@kernel
 def friction_kernel(pressure: float, slip_speed: float, surface: float, c) -> tuple[float, float]:
     """Static and sliding friction ``(mu_s, mu_k)`` under the law ``c.friction_law``."""
     law = int(c.friction_law)
@@ -47,13 +48,13 @@ def friction_kernel(pressure: float, slip_speed: float, surface: float, c) -> tu
     return surface * c.mu0, surface * mu_k
 
 
-@njit(cache=True)
+@kernel
 def _savkoor_loop(p, v, mu0, k, a_mu, p_ref, out):
     for i in range(p.size):
         out[i] = savkoor_kernel(p[i], v[i], mu0, k, a_mu, p_ref)
 
 
-@njit(cache=True)
+@kernel
 def _friction_loop(p, v, surface, c, mu_s, mu_k):
     for i in range(p.size):
         mu_s[i], mu_k[i] = friction_kernel(p[i], v[i], surface[i], c)

@@ -56,9 +56,9 @@ class TyreParams:
     Thermal (MODEL.md section 5, thesis 5-9 and 6-34 to 6-37, Table 6.3)
         mass: tyre mass, kg (7).
         heat_capacity: specific heat of rubber, J/(kg K) (1700).
-        convection: convective heat-transfer coefficient at rest, W/(m^2 K); calibrated to the
-            thesis' Chapter 7 temperatures (see :func:`~tyrewear_gym.studies.calibration.
-            calibrate_convection`).
+        convection: convective heat-transfer coefficient at rest, W/(m^2 K) (288, calibrated to
+            the thesis' Chapter 7 temperatures within 2.2 K RMS; see :func:`~tyrewear_gym.
+            studies.calibration.calibrate_convection`).
         convection_speed_coeff: growth of the coefficient with speed, W/(m^2 K) per m/s
             (0: MODEL.md notes a speed-dependent coefficient fits the thesis worse).
         cooling_area: area exchanging heat with the air, m^2 (0.78: tread band plus both
@@ -69,9 +69,9 @@ class TyreParams:
             default initial tyre temperature.
         air_volume: inner air volume, m^3 (0.05); constant, so only ``air_moles`` uses it.
     Wear (MODEL.md section 7, thesis 4-2 and 6-33, Table 6.5)
-        archard_k: Archard's dimensionless wear coefficient, - ; calibrated so the thesis'
-            reference case wears at the Dunlop rate (see :func:`~tyrewear_gym.studies.
-            calibration.calibrate_archard_k`).
+        archard_k: Archard's dimensionless wear coefficient, - (4.68e-8, calibrated with the
+            default ``convection`` so the thesis' reference case wears at the Dunlop rate; see
+            :func:`~tyrewear_gym.studies.calibration.calibrate_archard_k`).
         hardness: hardness of the tread rubber, N/m^2 (the thesis' 100).
     Geometry and Dunlop reference (MODEL.md section 7, thesis 7-5)
         r_new: unloaded radius of a new tyre, m (0.316 for 205/55 R16).
@@ -101,7 +101,7 @@ class TyreParams:
 
     mass: float = 7.0
     heat_capacity: float = 1700.0
-    convection: float = 287.0
+    convection: float = 288.0
     convection_speed_coeff: float = 0.0
     cooling_area: float = 0.78
 
@@ -109,7 +109,7 @@ class TyreParams:
     t_cold: float = 295.0
     air_volume: float = 0.05
 
-    archard_k: float = 4.9e-8
+    archard_k: float = 4.68e-8
     hardness: float = 100.0
 
     r_new: float = 0.316
@@ -124,8 +124,10 @@ class TyreParams:
             value = getattr(self, f.name)
             if f.name == "friction_law":
                 try:
-                    object.__setattr__(self, f.name, FrictionLaw(value))
-                except ValueError:
+                    law = (FrictionLaw[value.upper()] if isinstance(value, str)
+                           else FrictionLaw(value))
+                    object.__setattr__(self, f.name, law)
+                except (KeyError, ValueError):
                     raise ValueError(
                         f"TyreParams.friction_law={value!r}: expected one of "
                         f"{[law.name.lower() for law in FrictionLaw]}"

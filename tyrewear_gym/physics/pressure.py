@@ -8,15 +8,15 @@ what Savkoor's law takes) is ``P_abs - P_atm``.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike
 
 from ._arrays import broadcast_inputs, require_positive, shaped
+from ._jit import kernel
 from .constants import P_ATM
 from .params import TyreParams
 
 
-@njit(cache=True)
+@kernel
 def gauge_pressure_kernel(temperature: float, p_cold: float, t_cold: float) -> float:
     """Gauge pressure, Pa, at ``temperature`` (K) of a tyre set to ``p_cold`` gauge at ``t_cold``."""
     return (p_cold + P_ATM) * temperature / t_cold - P_ATM

@@ -12,52 +12,53 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike
 
 from ._arrays import broadcast_inputs, shaped
+from ._jit import kernel
 from .constants import SLIP_EPS, V_EPS
 
 
-@njit(cache=True)
+@kernel
 def slip_ratio_kernel(vx: float, vc: float) -> float:
     """Practical slip ratio ``kappa = (vc - vx) / max(|vx|, v_eps)``: > 0 driving, -1 locked."""
     return (vc - vx) / max(abs(vx), V_EPS)
 
 
-@njit(cache=True)
+@kernel
 def slip_angle_kernel(vx: float, vy: float) -> float:
     """Slip angle ``alpha = atan(-vy / max(|vx|, v_eps))``, rad; > 0 gives a leftward force."""
     return math.atan(-vy / max(abs(vx), V_EPS))
 
 
-@njit(cache=True)
+@kernel
 def theoretical_slip_velocity_kernel(vx: float, vy: float, vc: float) -> tuple[float, float]:
     """Theoretical slip ``sigma = (vc - vx, -vy) / max(|vc|, v_eps)`` (Pacejka 2012, sec. 3.2)."""
     d = max(abs(vc), V_EPS)
     return (vc - vx) / d, -vy / d
 
 
-@njit(cache=True)
+@kernel
 def theoretical_slip_kernel(kappa: float, alpha: float) -> tuple[float, float]:
     """Theoretical slip from slip ratio and slip angle: ``(kappa, tan alpha) / |1 + kappa|``."""
     d = max(abs(1.0 + kappa), SLIP_EPS)
     return kappa / d, math.tan(alpha) / d
 
 
-@njit(cache=True)
+@kernel
 def slip_speed_kernel(vx: float, vy: float, vc: float) -> float:
     """Speed of the tread relative to the road, m/s: ``Vs = sqrt((vx - vc)^2 + vy^2)``."""
-    return math.hypot(vx - vc, vy)
+    dx = vx - vc
+    return math.sqrt(dx * dx + vy * vy)
 
 
-@njit(cache=True)
+@kernel
 def _theoretical_slip_loop(kappa, alpha, sx, sy):
     for i in range(kappa.size):
         sx[i], sy[i] = theoretical_slip_kernel(kappa[i], alpha[i])
 
 
-@njit(cache=True)
+@kernel
 def _wheel_slip_loop(vx, vy, vc, kappa, alpha, sx, sy, vs):
     for i in range(vx.size):
         kappa[i] = slip_ratio_kernel(vx[i], vc[i])

@@ -10,17 +10,17 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from ._jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def rolling_resistance_kernel(vx: float, fz: float, rr_coeff: float, rr_speed_ref: float) -> float:
     """Rolling-resistance force magnitude, N: ``f_r(V) Fz`` with Wong's (2008, eq. 1.1)
     ``f_r = f_r0 (1 + |V| / V_ref)``; thesis 2-5 and Table 2.1. Zero off the ground."""
     return rr_coeff * (1.0 + abs(vx) / rr_speed_ref) * max(fz, 0.0)
 
 
-@njit(cache=True)
+@kernel
 def temperature_kernel(temperature: float, heat_power: float, t_air: float, speed: float,
                        dt: float, c) -> float:
     """Tyre temperature after ``dt`` seconds, K.

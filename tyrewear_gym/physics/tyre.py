@@ -9,13 +9,12 @@ same kernel over arrays of any shape.
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike
 
 from ._arrays import broadcast_inputs, require_positive, shaped
+from ._jit import kernel
 from .brush import brush_kernel
 from .friction import friction_kernel
 from .params import TyreParams
@@ -28,7 +27,7 @@ from .wear import archard_kernel, tread_depth_kernel
 N_STEP_OUTPUTS = 13
 
 
-@njit(cache=True)
+@kernel
 def tyre_step_kernel(temperature: float, wear_volume: float, sliding_work: float, vx: float,
                      vy: float, vc: float, fz: float, t_air: float, surface: float, dt: float, c):
     """Advance one tyre by ``dt`` seconds.
@@ -50,7 +49,7 @@ def tyre_step_kernel(temperature: float, wear_volume: float, sliding_work: float
     fx, fy, _, _, fx_sl, fy_sl, fz_sl, psi = brush_kernel(
         sigma_x, sigma_y, fz, mu_s, mu_k, c.a0, c.fz0, c.cx, c.cy
     )
-    p_slide = math.hypot(fx_sl, fy_sl) * vs  # thesis 5-4
+    p_slide = mu_k * fz_sl * vs  # thesis 5-4: |F_slide| Vs, |F_slide| = mu_k Fz_slide
     f_roll = rolling_resistance_kernel(vx, fz, c.rr_coeff, c.rr_speed_ref)
     p_roll = f_roll * abs(vx)  # thesis 5-3
     work = p_slide * dt
@@ -64,7 +63,7 @@ def tyre_step_kernel(temperature: float, wear_volume: float, sliding_work: float
     )
 
 
-@njit(cache=True)
+@kernel
 def _tyre_step_loop(temp, wear, work, vx, vy, vc, fz, t_air, surface, dt, c, out):
     for i in range(temp.size):
         r = tyre_step_kernel(temp[i], wear[i], work[i], vx[i], vy[i], vc[i], fz[i], t_air[i],

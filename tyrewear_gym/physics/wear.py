@@ -11,20 +11,20 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike
 
 from ._arrays import broadcast_inputs, require_positive, shaped
+from ._jit import kernel
 from .params import TyreParams
 
 
-@njit(cache=True)
+@kernel
 def archard_kernel(sliding_work: float, archard_k: float, hardness: float) -> float:
     """Worn volume, m^3, from sliding-friction work in J: ``Q = K W / H`` (thesis 4-2)."""
     return archard_k * sliding_work / hardness
 
 
-@njit(cache=True)
+@kernel
 def tread_depth_kernel(wear_volume: float, c) -> float:
     """Tread depth left, m, after ``wear_volume`` m^3 is worn off (negative past the carcass
     line is allowed: the tyre is then simply far beyond ``tread_min``)."""
@@ -32,24 +32,28 @@ def tread_depth_kernel(wear_volume: float, c) -> float:
     return c.tread_new - (c.r_new - math.sqrt(max(r_sq, 0.0)))
 
 
-@njit(cache=True)
+@kernel
 def projected_life_kernel(tread_depth_m: float, wear_rate: float, c) -> float:
     """Distance left until ``tread_min``, m, at ``wear_rate`` m^3/m (> 0).
 
-    The tread band ``a_c 2 pi R W`` loses depth at ``wear_rate / (a_c 2 pi R W)`` per metre.
+    The volume left above the limit is the annulus ``a_c pi W (R^2 - R_worn^2)`` between the
+    current and the worn radius (the inverse of :func:`tread_depth_kernel`), so a new tyre at
+    Dunlop's rate lasts exactly ``reference_life``.
     """
-    radius = max(c.r_new - (c.tread_new - tread_depth_m), c.tread_new)
-    band_area = c.land_ratio * 2.0 * math.pi * radius * c.width
-    return max(tread_depth_m - c.tread_min, 0.0) * band_area / wear_rate
+    radius = c.r_new - (c.tread_new - tread_depth_m)
+    r_worn = c.r_new - (c.tread_new - c.tread_min)
+    if radius <= r_worn:
+        return 0.0
+    return c.land_ratio * math.pi * c.width * (radius * radius - r_worn * r_worn) / wear_rate
 
 
-@njit(cache=True)
+@kernel
 def _projected_life_loop(d, r, c, out):
     for i in range(d.size):
         out[i] = projected_life_kernel(d[i], r[i], c)
 
 
-@njit(cache=True)
+@kernel
 def _tread_depth_loop(q, c, out):
     for i in range(q.size):
         out[i] = tread_depth_kernel(q[i], c)

@@ -1,0 +1,372 @@
+"""The compiled step of a batch of four-wheel cars: wheel spin, load transfer, body dynamics.
+
+A planar two-track model (Pacejka 2012, ch. 1; Milliken and Milliken 1995, ch. 5) in the car's
+frame, state ``z = (vx, vy, r, omega_1..4)``:
+
+    m (dvx/dt - r vy) = sum Fx_body - F_drag          F_drag = 0.5 rho Cd A vx |vx|
+    m (dvy/dt + r vx) = sum Fy_body
+    Iz dr/dt          = sum (x_i Fy_body_i - y_i Fx_body_i)
+    J domega_i/dt     = T_drive_i - T_brake_i sign(omega_i) - Re Fx_i
+
+with each tyre's ``(Fx_i, Fy_i)`` from the physics core (``tyre_step_kernel``) at the contact
+point's velocity in the wheel frame, and rolling resistance on the body along the wheel heading.
+
+Integration. Tyre forces are very stiff at low speed (the slip denominator ``|vc|`` goes to
+zero: a wheel's spin time constant falls below 0.1 ms at walking pace), so an explicit step
+would chatter or blow up. Each substep is linearly implicit (backward Euler, Hairer and Wanner
+1996, IV.9) with the tyre force Jacobian replaced by its *secant* damping ``k = F / v_slip``
+(N per m/s of slip velocity, >= 0): ``F_{n+1} = F_n + k (v_slip_{n+1} - v_slip_n)``. The implied
+Jacobian ``-sum k b b^T`` is negative semi-definite, so the step is unconditionally stable and
+dissipates as the tyre does; in the linear (small-slip) range the secant equals the tangent and
+the step is first-order accurate, in sliding it damps more, which only shortens transients. The
+7x7 system is an arrow matrix: the four wheel rows are eliminated (a Schur complement) and a
+3x3 system is solved by Cramer's rule. At rest with no torque nothing moves (no creep); a braked
+wheel that reaches zero spin stays locked while the brake can hold it (Coulomb friction).
+
+Actuators. ABS, traction control and the ``slip`` action mode are ideal wheel-slip
+controllers: after the step each wheel's spin is brought to its target slip as far as the
+actuator's torque range allows within the substep (the torque they apply follows from the spin
+they change, ``dT = J domega / dt``). Steering is rate limited. Load transfer is quasi-static
+from the lagged body accelerations (``load_transfer_time``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..physics._jit import kernel
+from ..physics.brush import contact_half_length_kernel
+from ..physics.constants import V_EPS, G
+from ..physics.slip import slip_angle_kernel, slip_ratio_kernel
+from ..physics.params import TyreConsts
+from ..physics.tyre import tyre_step_kernel
+from .params import N_WHEELS, VehicleConsts, VehicleParams
+from .state import VehicleOutputs, VehicleState
+
+#: ``mode`` of :func:`step_cars`: ``u0`` is drive (> 0) or brake (< 0) as a fraction of the
+#: maximum, ``u1`` the steering angle target, rad.
+TORQUE_MODE = 0
+#: ``mode`` of :func:`step_cars`: ``u0`` is a target slip ratio (driven wheels when > 0, all
+#: wheels when < 0), ``u1`` a target slip angle of the front axle, rad.
+SLIP_MODE = 1
+
+#: Slip velocity below which the secant damping is replaced by its small-slip limit, m/s.
+_SECANT_MIN_SLIP = 1e-9
+#: Wheel spin below which the powertrain is taken as torque- rather than power-limited, rad/s.
+_MIN_POWER_SPIN = 1e-3
+
+# Rows of the per-wheel scratch array of a substep: the wheel's row of the implicit system
+# (right-hand side, diagonal, coupling to the body), whether its spin is prescribed and by how
+# much it changes then, the brake's sign, the wheel's forward speed and commanded torques.
+(_QW, _D, _GX, _GY, _GR, _FIXED, _DOMEGA, _SIGN, _VXW, _DRIVE, _BRAKE,
+ _SOLVED) = range(12)
+_N_SCRATCH = 12
+
+
+@kernel
+def wheel_loads_kernel(mass: float, ax: float, ay: float, c):
+    """Normal load of each wheel, N (quasi-static load transfer; Milliken 1995, ch. 18).
+
+    The axle loads shift by ``m ax h / L``; the lateral transfer ``m ay h / t`` is shared by
+    the axles in proportion to their static loads. Loads can go negative (a wheel lifts): the
+    tyre then carries nothing.
+    """
+    weight = mass * G
+    front = (weight * c.lr - mass * ax * c.cg_height) / c.wheelbase
+    rear = (weight * c.lf + mass * ax * c.cg_height) / c.wheelbase
+    lateral = mass * ay * c.cg_height / c.track
+    lat_f = lateral * c.lr / c.wheelbase
+    lat_r = lateral * c.lf / c.wheelbase
+    return 0.5 * front - lat_f, 0.5 * front + lat_f, 0.5 * rear - lat_r, 0.5 * rear + lat_r
+
+
+@kernel
+def _clip(x: float, lo: float, hi: float) -> float:
+    return min(max(x, lo), hi)
+
+
+@kernel
+def _solve3(s00, s01, s02, s11, s12, s22, b0, b1, b2):
+    """Solve the symmetric 3x3 system ``S x = b`` by Cramer's rule (S is positive definite)."""
+    c00 = s11 * s22 - s12 * s12
+    c01 = s02 * s12 - s01 * s22
+    c02 = s01 * s12 - s02 * s11
+    det = s00 * c00 + s01 * c01 + s02 * c02
+    c11 = s00 * s22 - s02 * s02
+    c12 = s01 * s02 - s00 * s12
+    c22 = s00 * s11 - s01 * s01
+    return ((c00 * b0 + c01 * b1 + c02 * b2) / det,
+            (c01 * b0 + c11 * b1 + c12 * b2) / det,
+            (c02 * b0 + c12 * b1 + c22 * b2) / det)
+
+
+@kernel
+def _solve_body(k, q, w_scr):
+    """Body increments ``(dvx, dvy, dr)``: the wheels' rows eliminated (Schur complement of
+    the arrow matrix) where free, their spin increment moved to the right-hand side where
+    prescribed."""
+    k00, k01, k02, k11, k12, k22 = k
+    q0, q1, q2 = q
+    for w in range(N_WHEELS):
+        gx, gy, gr = w_scr[_GX, w], w_scr[_GY, w], w_scr[_GR, w]
+        if w_scr[_FIXED, w] != 0.0:
+            dw = w_scr[_DOMEGA, w]
+            q0 -= gx * dw
+            q1 -= gy * dw
+            q2 -= gr * dw
+        else:
+            d = w_scr[_D, w]
+            qw = w_scr[_QW, w]
+            k00 -= gx * gx / d
+            k01 -= gx * gy / d
+            k02 -= gx * gr / d
+            k11 -= gy * gy / d
+            k12 -= gy * gr / d
+            k22 -= gr * gr / d
+            q0 -= gx * qw / d
+            q1 -= gy * qw / d
+            q2 -= gr * qw / d
+    return _solve3(k00, k01, k02, k11, k12, k22, q0, q1, q2)
+
+
+@kernel
+def _wheel_increment(w_scr, w, dvx, dvy, dr):
+    """Spin increment of wheel ``w`` given the body's increments."""
+    if w_scr[_FIXED, w] != 0.0:
+        return w_scr[_DOMEGA, w]
+    return (w_scr[_QW, w] - w_scr[_GX, w] * dvx - w_scr[_GY, w] * dvy
+            - w_scr[_GR, w] * dr) / w_scr[_D, w]
+
+
+@kernel
+def _limit_spin(mode, u0, w, solved, available, c, dt, w_scr):
+    """Wheel spin after the ideal slip controllers (ABS, traction control, slip mode), rad/s.
+
+    Each brings the spin to its target slip ratio as far as its actuator allows in one
+    substep: ABS can only release the brake, traction control only cut the drive, the slip
+    mode's controller use the whole torque range of that wheel.
+    """
+    re, inertia = c.rolling_radius, c.wheel_inertia
+    vxw, drive, brake = w_scr[_VXW, w], w_scr[_DRIVE, w], w_scr[_BRAKE, w]
+    new = solved
+    if mode == TORQUE_MODE:
+        if c.abs_enabled != 0.0 and brake > 0.0 and vxw > c.slip_control_min_speed:
+            lowest = vxw * (1.0 + c.abs_slip) / re
+            if new < lowest:
+                new = min(lowest, new + dt * brake / inertia)
+        if c.traction_control != 0.0 and drive > 0.0:
+            highest = (vxw + c.tc_slip * max(abs(vxw), c.slip_control_min_speed)) / re
+            if new > highest:
+                new = max(highest, new - dt * drive / inertia)
+    elif u0 < 0.0 or c.drive_share[w] > 0.0:
+        hi = available * c.drive_share[w] if u0 >= 0.0 else 0.0
+        lo = -c.max_brake_torque * c.brake_share[w]
+        goal = (vxw + u0 * max(abs(vxw), V_EPS)) / re
+        new = _clip(goal, solved + dt * lo / inertia, solved + dt * hi / inertia)
+    return new
+
+
+@kernel
+def _substep(st, out, i, mode, u0, u1, mass, t_air, surface, c, tc, dt, lag, last, w_scr):
+    """One substep of car ``i``; ``lag`` is the load-transfer filter's gain for ``dt``, and
+    ``out`` is written only on the ``last`` substep of a step."""
+    vx, vy, r = st.vx[i], st.vy[i], st.yaw_rate[i]
+    re, inertia = c.rolling_radius, c.wheel_inertia
+
+    # Steering actuator, rate limited.
+    if mode == TORQUE_MODE:
+        target = u1
+    else:
+        target = u1 + math.atan2(vy + c.lf * r, max(abs(vx), V_EPS))
+    target = _clip(target, -c.max_steer, c.max_steer)
+    steer = st.steer[i] + _clip(target - st.steer[i], -c.max_steer_rate * dt,
+                                c.max_steer_rate * dt)
+    st.steer[i] = steer
+
+    # Powertrain: torque limited at low spin, power limited above.
+    spin = 0.0
+    for w in range(N_WHEELS):
+        spin += c.drive_share[w] * st.omega[i, w]
+    available = min(c.max_drive_torque, c.max_power / max(abs(spin), _MIN_POWER_SPIN))
+    if mode == TORQUE_MODE:
+        drive_total = max(u0, 0.0) * available
+        brake_total = max(-u0, 0.0) * c.max_brake_torque
+    else:
+        drive_total = 0.0
+        brake_total = 0.0
+
+    cos_steer, sin_steer = math.cos(steer), math.sin(steer)
+    fz = wheel_loads_kernel(mass, st.ax[i], st.ay[i], c)
+    # Generalised forces on (vx, vy, r) and the 3x3 block of the implicit matrix.
+    q0 = -c.drag_area * vx * abs(vx) + mass * r * vy
+    q1 = -mass * r * vx
+    q2 = 0.0
+    k00, k01, k02, k11, k12, k22 = mass / dt, 0.0, 0.0, mass / dt, 0.0, c.yaw_inertia / dt
+    for w in range(N_WHEELS):
+        xw, yw = c.wheel_x[w], c.wheel_y[w]
+        cd, sd = (cos_steer, sin_steer) if w < 2 else (1.0, 0.0)
+        vxb, vyb = vx - r * yw, vy + r * xw
+        vxw, vyw = cd * vxb + sd * vyb, -sd * vxb + cd * vyb
+        vcw = re * st.omega[i, w]
+        load = max(fz[w], 0.0)
+        res = tyre_step_kernel(st.temperature[i, w], st.wear[i, w], st.sliding_work[i, w],
+                               vxw, vyw, vcw, load, t_air, surface, dt, tc)
+        st.temperature[i, w], st.pressure[i, w] = res[0], res[1]
+        st.wear[i, w], st.sliding_work[i, w] = res[2], res[3]
+        fx, fy, f_roll = res[4], res[5], res[6]
+
+        # Secant damping of the tyre, N per m/s of slip velocity (>= 0: F has the slip's sign).
+        a = contact_half_length_kernel(load, tc.a0, tc.fz0)
+        denom = max(abs(vcw), V_EPS)
+        slip_x = vcw - vxw
+        kx = fx / slip_x if abs(slip_x) > _SECANT_MIN_SLIP else 2.0 * tc.cx * a * a / denom
+        ky = fy / -vyw if abs(vyw) > _SECANT_MIN_SLIP else 2.0 * tc.cy * a * a / denom
+        kx, ky = max(kx, 0.0), max(ky, 0.0)
+
+        # Wheel-frame unit directions as rows of d(v_wheel)/d(vx, vy, r).
+        ax0, ax1, ax2 = cd, sd, -cd * yw + sd * xw
+        ay0, ay1, ay2 = -sd, cd, sd * yw + cd * xw
+        # Rolling resistance opposes the wheel's motion, faded in below V_EPS so that a car at
+        # rest feels none (thesis 2-5).
+        f_x = fx - f_roll * _clip(vxw / V_EPS, -1.0, 1.0)
+        q0 += ax0 * f_x + ay0 * fy
+        q1 += ax1 * f_x + ay1 * fy
+        q2 += ax2 * f_x + ay2 * fy
+        k00 += kx * ax0 * ax0 + ky * ay0 * ay0
+        k01 += kx * ax0 * ax1 + ky * ay0 * ay1
+        k02 += kx * ax0 * ax2 + ky * ay0 * ay2
+        k11 += kx * ax1 * ax1 + ky * ay1 * ay1
+        k12 += kx * ax1 * ax2 + ky * ay1 * ay2
+        k22 += kx * ax2 * ax2 + ky * ay2 * ay2
+
+        drive = drive_total * c.drive_share[w]
+        brake = brake_total * c.brake_share[w]
+        t_net = drive - re * fx
+        fixed = 0.0
+        sign = 0.0
+        if brake > 0.0:
+            if st.omega[i, w] == 0.0:
+                if abs(t_net) <= brake:
+                    fixed = 1.0  # locked: the brake holds the wheel (Coulomb friction)
+                else:
+                    sign = math.copysign(1.0, t_net)
+            else:
+                sign = math.copysign(1.0, st.omega[i, w])
+        w_scr[_QW, w] = t_net - brake * sign
+        w_scr[_D, w] = inertia / dt + kx * re * re
+        w_scr[_GX, w], w_scr[_GY, w], w_scr[_GR, w] = -kx * re * ax0, -kx * re * ax1, -kx * re * ax2
+        w_scr[_FIXED, w], w_scr[_DOMEGA, w], w_scr[_SIGN, w] = fixed, 0.0, sign
+        w_scr[_VXW, w], w_scr[_DRIVE, w], w_scr[_BRAKE, w] = vxw, drive, brake
+        if last:
+            out.fx[i, w], out.fy[i, w], out.fz[i, w] = fx, fy, load
+            out.kappa[i, w] = slip_ratio_kernel(vxw, vcw)
+            out.alpha[i, w] = slip_angle_kernel(vxw, vyw)
+            out.p_slide[i, w] = res[9]
+
+    # Pass 1: wheels free (but locked ones). Pass 2, only if a limiter or a stopping brake
+    # acts: those wheels get their spin prescribed and the body is solved again with it.
+    k = (k00, k01, k02, k11, k12, k22)
+    q = (q0, q1, q2)
+    dvx, dvy, dr = _solve_body(k, q, w_scr)
+    changed = False
+    for w in range(N_WHEELS):
+        omega = st.omega[i, w]
+        solved = omega + _wheel_increment(w_scr, w, dvx, dvy, dr)
+        if w_scr[_SIGN, w] != 0.0 and solved * w_scr[_SIGN, w] < 0.0:
+            new = 0.0  # the brake stopped the wheel within the substep
+        else:
+            new = _limit_spin(mode, u0, w, solved, available, c, dt, w_scr)
+        w_scr[_SOLVED, w] = solved
+        if new != solved:
+            w_scr[_FIXED, w] = 1.0
+            w_scr[_DOMEGA, w] = new - omega
+            changed = True
+    if changed:
+        dvx, dvy, dr = _solve_body(k, q, w_scr)
+
+    energy = 0.0
+    for w in range(N_WHEELS):
+        domega = _wheel_increment(w_scr, w, dvx, dvy, dr)
+        # Torque the wheel received beyond its commanded torque: what the limiter, the holding
+        # brake or the slip controller applied (the wheel's row of the implicit system).
+        extra = 0.0
+        if w_scr[_FIXED, w] != 0.0:
+            extra = (w_scr[_D, w] * domega + w_scr[_GX, w] * dvx + w_scr[_GY, w] * dvy
+                     + w_scr[_GR, w] * dr - w_scr[_QW, w])
+        new = st.omega[i, w] + domega
+        st.omega[i, w] = new
+        commanded = w_scr[_DRIVE, w] - w_scr[_BRAKE, w] * w_scr[_SIGN, w]
+        applied = commanded + extra
+        if last:
+            # Torque along the spin drives, against it brakes.
+            along = applied if new >= 0.0 else -applied
+            out.drive_torque[i, w] = max(along, 0.0)
+            out.brake_torque[i, w] = max(-along, 0.0)
+        energy += max(applied * new, 0.0) * dt
+    st.drive_energy[i] += energy
+
+    # Accelerations felt by the suspension (body frame, centripetal terms included), lagged.
+    st.ax[i] += lag * (dvx / dt - r * vy - st.ax[i])
+    st.ay[i] += lag * (dvy / dt + r * vx - st.ay[i])
+
+    vx, vy, r = vx + dvx, vy + dvy, r + dr
+    st.vx[i], st.vy[i], st.yaw_rate[i] = vx, vy, r
+    yaw = st.yaw[i] + r * dt
+    st.yaw[i] = yaw
+    st.x[i] += (vx * math.cos(yaw) - vy * math.sin(yaw)) * dt
+    st.y[i] += (vx * math.sin(yaw) + vy * math.cos(yaw)) * dt
+
+
+@kernel
+def step_cars_kernel(state, outputs, mode, u0, u1, mass, t_air, surface, vehicle, tyre, dt,
+                     n_substeps):
+    """Advance every car by ``n_substeps`` substeps of ``dt`` seconds, in place.
+
+    ``state``, ``outputs``, ``vehicle`` and ``tyre`` are *plain* tuples of a
+    :class:`VehicleState`, :class:`VehicleOutputs`, :class:`VehicleConsts` and
+    :class:`~tyrewear_gym.physics.TyreConsts`: numba types plain tuples at a call several times
+    faster than named ones, which matters to a single car's step. They are named again here.
+    """
+    st = VehicleState(*state)
+    out = VehicleOutputs(*outputs)
+    c = VehicleConsts(*vehicle)
+    tc = TyreConsts(*tyre)
+    w_scr = np.empty((_N_SCRATCH, N_WHEELS))
+    lag = 1.0 - math.exp(-dt / c.load_transfer_time)
+    for i in range(st.x.shape[0]):
+        for k in range(n_substeps):
+            _substep(st, out, i, mode, u0[i], u1[i], mass[i], t_air[i], surface[i], c, tc, dt,
+                     lag, k == n_substeps - 1, w_scr)
+
+
+def step_cars(state: VehicleState, outputs: VehicleOutputs, params: VehicleParams,
+              u0: np.ndarray, u1: np.ndarray, *, mode: int = TORQUE_MODE,
+              mass: np.ndarray | float | None = None, t_air: np.ndarray | float = 295.0,
+              surface: np.ndarray | float = 1.0, duration: float = 0.1,
+              n_substeps: int = 10) -> None:
+    """Advance ``state`` by ``duration`` seconds in ``n_substeps`` equal substeps, in place.
+
+    Args:
+        state, outputs: the cars (updated in place) and where the last substep's tyre forces,
+            loads, slips and torques go.
+        params: the car.
+        u0, u1: per-car controls, (n,) or scalars. ``TORQUE_MODE``: drive (> 0) or brake (< 0)
+            as a fraction of the maximum, and the front road-wheel angle target, rad.
+            ``SLIP_MODE``: a target slip ratio and a target front slip angle, rad.
+        mass: per-car mass, kg (default ``params.mass``). t_air: air temperature, K.
+        surface: road friction factor under each car.
+
+    The environment calls :func:`step_cars_kernel` directly with its cached tuples; this is the
+    convenient entry for studies and tests.
+    """
+    n = state.n
+
+    def per_car(value: np.ndarray | float) -> np.ndarray:
+        return np.ascontiguousarray(np.broadcast_to(np.asarray(value, dtype=np.float64), (n,)))
+
+    step_cars_kernel(tuple(state), tuple(outputs), mode, per_car(u0), per_car(u1),
+                     per_car(params.mass if mass is None else mass), per_car(t_air),
+                     per_car(surface), tuple(params.consts()), tuple(params.tyre.consts()),
+                     duration / n_substeps, n_substeps)
