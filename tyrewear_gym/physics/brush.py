@@ -43,7 +43,10 @@ def brush_kernel(sigma_x: float, sigma_y: float, fz: float, mu_s: float, mu_k: f
     a = contact_half_length_kernel(fz, a0, fz0)
     tx = 2.0 * cx * a * a * sigma_x
     ty = 2.0 * cy * a * a * sigma_y
-    psi = math.sqrt(tx * tx + ty * ty) / (3.0 * mu_s * fz)
+    # psi = |C sigma| / (3 mu_s Fz) with C = 2 c a0^2 Fz / Fz0: the load cancels, so psi is
+    # exactly load independent and tx^2 cannot underflow to psi = 0 at a vanishing load.
+    kx, ky = cx * sigma_x, cy * sigma_y
+    psi = math.sqrt(kx * kx + ky * ky) * (2.0 * a0 * a0 / (3.0 * mu_s * fz0))
     if psi < 1.0:
         adhesion = (1.0 - psi) ** 2
         fx_adh, fy_adh = tx * adhesion, ty * adhesion

@@ -1,0 +1,29 @@
+"""Roads for tyrewear-gym: routes as segment centrelines, sampled by arc length.
+
+* :mod:`.segments` - :class:`Straight`, :class:`Arc`, :class:`Clothoid` (SI units, signed
+  curvature positive to the left).
+* :mod:`.route` - :class:`Route`, immutable and sampled; :class:`RouteArrays` for numba.
+* :mod:`.projection` - allocation-free numba kernels: projection, sampling, look-ahead.
+* :mod:`.library` - built-in routes (:func:`list_routes`, :func:`get_route`).
+* :mod:`.random_route` - seeded random routes; :mod:`.io` - JSON files.
+"""
+
+from .io import load_route, save_route
+from .library import get_route, list_routes, resolve_route
+from .random_route import random_route
+from .route import Route, RouteArrays
+from .segments import Arc, Clothoid, Straight
+
+__all__ = [
+    "Arc",
+    "Clothoid",
+    "Route",
+    "RouteArrays",
+    "Straight",
+    "get_route",
+    "list_routes",
+    "load_route",
+    "random_route",
+    "resolve_route",
+    "save_route",
+]

@@ -1,0 +1,262 @@
+"""Numba kernels: project points onto a route and sample it, for the environment's step.
+
+Every kernel takes a :class:`~tyrewear_gym.road.route.RouteArrays` and allocates nothing, so it
+can run inside the environment's own ``@njit`` step (no boxing at all) or be called from Python.
+Interpolation matches :class:`~tyrewear_gym.road.route.Route`'s methods exactly: linear in ``s``,
+plus the circle's second-order bulge on positions. Closed routes wrap ``s`` modulo ``length``;
+open routes clamp it to [0, length]. Returned headings are wrapped to (-pi, pi].
+
+Projection finds the nearest chord (sample interval) via the nearest sample, first in a window
+of :data:`LOCAL_WINDOW` m either side of a hint, and over the whole route when there is no hint
+or the local answer is implausibly far (after a reset or teleport). On that chord it solves for
+the point whose *normal* passes through the query, blending the two sample normals: unlike the
+chord's foot of perpendicular, this keeps ``s`` continuous across samples on the outside of a
+bend, and it inverts :meth:`Route.pose_at` plus a lateral offset to micrometres.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+#: Half width of the local search window around the hint, m: far more than a car travels in
+#: one step, small enough (tens of metres) to keep the search a few hundred chords.
+LOCAL_WINDOW: float = 25.0
+#: A local result farther from the road than this many half widths triggers a global search.
+GLOBAL_SEARCH_FACTOR: float = 2.0
+#: Hint meaning "no idea where the car is": search globally.
+NO_HINT: int = -1
+
+_TWO_PI = 2.0 * math.pi
+
+#: Compile with numba, cached on disk. ``error_model="numpy"`` drops Python's zero-division
+#: checks from the hot loops: every denominator here is positive by construction (``ds``,
+#: ``length``, a chord's length, the norm of two blended unit normals less than pi apart).
+kernel = njit(cache=True, error_model="numpy")
+
+
+@kernel
+def wrap_angle(angle: float) -> float:
+    """Wrap an angle (rad) to (-pi, pi]."""
+    r = math.pi - (math.pi - angle) % _TWO_PI
+    # % can round up to exactly 2 pi for tiny negative arguments, which would give -pi.
+    if r <= -math.pi:
+        r += _TWO_PI
+    return r
+
+
+@kernel
+def _locate(ra, s):
+    """Sample interval and fraction in [0, 1] of ``s`` (m), wrapped or clamped."""
+    if not math.isfinite(s):
+        raise ValueError("road kernel: s must be finite")
+    if ra.closed:
+        s = s % ra.length
+    else:
+        s = min(max(s, 0.0), ra.length)
+    u = s / ra.ds
+    i = min(int(u), ra.s.shape[0] - 2)
+    return i, min(max(u - i, 0.0), 1.0)
+
+
+@kernel
+def _lerp(a, i, t):
+    return a[i] + t * (a[i + 1] - a[i])
+
+
+@kernel
+def sample_scalar(ra, s):
+    """Route state at ``s`` (m): ``(x, y, heading, curvature, speed_limit, friction)``.
+
+    Units m, m, rad in (-pi, pi], 1/m, m/s, -.
+    """
+    i, t = _locate(ra, s)
+    h = _lerp(ra.heading, i, t)
+    k = _lerp(ra.curvature, i, t)
+    bulge = 0.5 * k * ra.ds * ra.ds * t * (1.0 - t)
+    # The centreline bulges off the chord away from the centre of curvature (right of a left bend).
+    x = _lerp(ra.x, i, t) + math.sin(h) * bulge
+    y = _lerp(ra.y, i, t) - math.cos(h) * bulge
+    return x, y, wrap_angle(h), k, _lerp(ra.speed_limit, i, t), _lerp(ra.friction, i, t)
+
+
+@kernel
+def _chord_distance2(ra, i, px, py):
+    """Squared distance from the point to chord ``i`` (samples ``i`` to ``i + 1``), m^2."""
+    x0 = ra.x[i]
+    y0 = ra.y[i]
+    dx = ra.x[i + 1] - x0
+    dy = ra.y[i + 1] - y0
+    t = ((px - x0) * dx + (py - y0) * dy) / (dx * dx + dy * dy)
+    t = min(max(t, 0.0), 1.0)
+    ex = x0 + t * dx - px
+    ey = y0 + t * dy - py
+    return ex * ex + ey * ey
+
+
+@kernel
+def _nearest_chord(ra, px, py, first, count):
+    """Nearest chord to the point among those touching ``count`` samples from ``first`` on.
+
+    Scans samples (a squared distance each, no division), then compares the two chords that
+    meet at the nearest one: within the road, where the centreline is locally a gentle curve,
+    the nearest chord always ends at the nearest sample. Indices wrap past the last chord
+    (only reached on loops). Returns the chord index and its squared distance, m^2.
+    """
+    n_chords = ra.s.shape[0] - 1
+    best_j = first
+    best_d2 = np.inf
+    for k in range(count):
+        j = first + k
+        if j >= n_chords:
+            j -= n_chords
+        ex = ra.x[j] - px
+        ey = ra.y[j] - py
+        d2 = ex * ex + ey * ey
+        if d2 < best_d2:
+            best_d2 = d2
+            best_j = j
+    after = best_j if best_j < n_chords else n_chords - 1
+    before = best_j - 1 if best_j > 0 else (n_chords - 1 if ra.closed else 0)
+    d_after = _chord_distance2(ra, after, px, py)
+    d_before = _chord_distance2(ra, before, px, py)
+    if d_before < d_after:
+        return before, d_before
+    return after, d_after
+
+
+@kernel
+def _normal_fraction(ra, i, px, py):
+    """Fraction ``t`` along chord ``i`` whose blended normal passes through the point.
+
+    With chord point ``P(t) = P0 + t D`` and normal ``n(t) = n0 + t (n1 - n0)``, the condition
+    ``cross(p - P(t), n(t)) = 0`` is a quadratic ``a t^2 + b t + c = 0``; ``a`` is tiny (second
+    order in the heading change), so the root near ``-c / b`` is taken in the cancellation-free
+    form ``2c / (-b + sqrt(b^2 - 4ac))``. The result may lie outside [0, 1] (neighbouring chord).
+    """
+    x0 = ra.x[i]
+    y0 = ra.y[i]
+    dx = ra.x[i + 1] - x0
+    dy = ra.y[i + 1] - y0
+    n0x = -math.sin(ra.heading[i])
+    n0y = math.cos(ra.heading[i])
+    mx = -math.sin(ra.heading[i + 1]) - n0x
+    my = math.cos(ra.heading[i + 1]) - n0y
+    qx = px - x0
+    qy = py - y0
+    a = -(dx * my - dy * mx)
+    b = (qx * my - qy * mx) - (dx * n0y - dy * n0x)
+    c = qx * n0y - qy * n0x
+    disc = b * b - 4.0 * a * c
+    if b < 0.0 and disc >= 0.0:
+        return 2.0 * c / (-b + math.sqrt(disc))
+    # Only beyond the centre of curvature (never within the road): fall back to the foot.
+    return (qx * dx + qy * dy) / (dx * dx + dy * dy)
+
+
+@kernel
+def project_point(ra, x, y, hint):
+    """Project the point ``(x, y)`` (m) onto the route.
+
+    Args:
+        ra: the route's :class:`RouteArrays`.
+        x, y: the point, m.
+        hint: chord index from the previous call (the returned ``index``), or :data:`NO_HINT`
+            (any out-of-range value) to search the whole route.
+
+    Returns:
+        ``(s, lateral_offset, heading, index)``: arc length of the projection, m (in
+        [0, length) on a loop, [0, length] on an open route); signed distance from the
+        centreline, m, positive to the LEFT of travel; road heading there, rad in (-pi, pi];
+        chord index, to pass back as the next ``hint``. Beyond either end of an open route
+        ``s`` clamps to the end and the offset is the lateral component relative to it.
+    """
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise ValueError("project_point: x and y must be finite")
+    n_chords = ra.s.shape[0] - 1
+    w = int(LOCAL_WINDOW / ra.ds) + 1
+    far2 = (GLOBAL_SEARCH_FACTOR * ra.half_width) ** 2
+    best_d2 = np.inf
+    best_i = 0
+    if 0 <= hint < n_chords and 2 * w + 1 < n_chords:
+        if ra.closed:
+            first = hint - w if hint >= w else hint - w + n_chords
+            best_i, best_d2 = _nearest_chord(ra, x, y, first, 2 * w + 2)
+        else:
+            first = max(hint - w, 0)
+            best_i, best_d2 = _nearest_chord(ra, x, y, first, min(hint + w, n_chords) - first + 1)
+    if best_d2 > far2:
+        # All samples; on a loop the last one repeats the first.
+        best_i, best_d2 = _nearest_chord(ra, x, y, 0, n_chords + (0 if ra.closed else 1))
+
+    # Refine on the nearest chord; near a sample the normal may cross the neighbouring chord.
+    i = best_i
+    t = _normal_fraction(ra, i, x, y)
+    if t < 0.0 and (i > 0 or ra.closed):
+        i = i - 1 if i > 0 else n_chords - 1
+        t = _normal_fraction(ra, i, x, y)
+    elif t > 1.0 and (i < n_chords - 1 or ra.closed):
+        i = i + 1 if i < n_chords - 1 else 0
+        t = _normal_fraction(ra, i, x, y)
+    t = min(max(t, 0.0), 1.0)
+
+    # Offset along the blended normal, measured from the centreline, which bulges off the chord.
+    h0 = ra.heading[i]
+    h1 = ra.heading[i + 1]
+    nx = -((1.0 - t) * math.sin(h0) + t * math.sin(h1))
+    ny = (1.0 - t) * math.cos(h0) + t * math.cos(h1)
+    rx = x - (ra.x[i] + t * (ra.x[i + 1] - ra.x[i]))
+    ry = y - (ra.y[i] + t * (ra.y[i + 1] - ra.y[i]))
+    bulge = 0.5 * _lerp(ra.curvature, i, t) * ra.ds * ra.ds * t * (1.0 - t)
+    offset = (rx * nx + ry * ny) / math.sqrt(nx * nx + ny * ny) + bulge
+
+    s = ra.s[i] + t * ra.ds
+    if ra.closed and s >= ra.length:
+        s -= ra.length
+    elif s > ra.length:
+        s = ra.length
+    return s, offset, wrap_angle(h0 + t * (h1 - h0)), i
+
+
+@kernel
+def project_batch(ra, x, y, hint, out_s, out_offset, out_heading, out_index):
+    """:func:`project_point` for each car; 1-D inputs, results written into the ``out_`` arrays.
+
+    ``hint`` and ``out_index`` are integer arrays and may be the same array (updated in place).
+    """
+    n = x.shape[0]
+    if not (
+        y.shape[0] == n and hint.shape[0] == n and out_s.shape[0] == n
+        and out_offset.shape[0] == n and out_heading.shape[0] == n and out_index.shape[0] == n
+    ):  # fmt: skip
+        raise ValueError("project_batch: x, y, hint and every out_ array must have one length")
+    for k in range(n):
+        s, offset, heading, index = project_point(ra, x[k], y[k], hint[k])
+        out_s[k] = s
+        out_offset[k] = offset
+        out_heading[k] = heading
+        out_index[k] = index
+
+
+@kernel
+def preview(ra, s, distances, out_curvature, out_speed_limit):
+    """Look ahead: curvature (1/m) and speed limit (m/s) at ``s[car] + distances[j]``.
+
+    ``s`` is 1-D (one per car, m), ``distances`` 1-D (m); results fill ``out_curvature`` and
+    ``out_speed_limit`` of shape ``(len(s), len(distances))``. Closed routes wrap; open routes
+    clamp at the end (a car near the finish sees the last sample repeated).
+    """
+    n_cars = s.shape[0]
+    n_d = distances.shape[0]
+    if not (
+        out_curvature.shape[0] == n_cars and out_curvature.shape[1] == n_d
+        and out_speed_limit.shape[0] == n_cars and out_speed_limit.shape[1] == n_d
+    ):  # fmt: skip
+        raise ValueError("preview: out arrays must have shape (len(s), len(distances))")
+    for c in range(n_cars):
+        for j in range(n_d):
+            i, t = _locate(ra, s[c] + distances[j])
+            out_curvature[c, j] = _lerp(ra.curvature, i, t)
+            out_speed_limit[c, j] = _lerp(ra.speed_limit, i, t)
