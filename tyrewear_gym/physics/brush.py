@@ -20,8 +20,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._jit import kernel
 from ._arrays import broadcast_inputs, shaped
-from ._jit import kernel
 from .params import TyreParams
 
 

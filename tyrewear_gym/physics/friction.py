@@ -13,8 +13,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._jit import kernel
 from ._arrays import broadcast_inputs, require_positive, shaped
-from ._jit import kernel
 from .params import FrictionLaw, TyreParams
 
 _SAVKOOR = int(FrictionLaw.SAVKOOR)

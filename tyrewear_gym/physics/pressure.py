@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._jit import kernel
 from ._arrays import broadcast_inputs, require_positive, shaped
-from ._jit import kernel
 from .constants import P_ATM
 from .params import TyreParams
 

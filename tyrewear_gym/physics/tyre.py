@@ -13,8 +13,8 @@ import dataclasses
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._jit import kernel
 from ._arrays import broadcast_inputs, require_positive, shaped
-from ._jit import kernel
 from .brush import brush_kernel
 from .friction import friction_kernel
 from .params import TyreParams
@@ -25,6 +25,22 @@ from .wear import archard_kernel, tread_depth_kernel
 
 #: Number of values :func:`tyre_step_kernel` returns.
 N_STEP_OUTPUTS = 13
+
+
+@kernel
+def tyre_force_kernel(vx: float, vy: float, vc: float, fz: float, pressure: float,
+                      surface: float, c):
+    """Tyre forces from the wheel's velocities: slip, friction, brush (MODEL.md sections 1-3).
+
+    Returns ``(fx, fy, mu_k, psi, fz_slide, slip_speed)``: N, N, -, -, N, m/s.
+    """
+    sigma_x, sigma_y = theoretical_slip_velocity_kernel(vx, vy, vc)
+    vs = slip_speed_kernel(vx, vy, vc)
+    mu_s, mu_k = friction_kernel(pressure, vs, surface, c)
+    fx, fy, _, _, _, _, fz_sl, psi = brush_kernel(
+        sigma_x, sigma_y, fz, mu_s, mu_k, c.a0, c.fz0, c.cx, c.cy
+    )
+    return fx, fy, mu_k, psi, fz_sl, vs
 
 
 @kernel
@@ -43,12 +59,7 @@ def tyre_step_kernel(temperature: float, wear_volume: float, sliding_work: float
     -, W, W, N, m/s. Forces and powers are those over the step, at the state it began with.
     """
     pressure = gauge_pressure_kernel(temperature, c.p_cold, c.t_cold)
-    sigma_x, sigma_y = theoretical_slip_velocity_kernel(vx, vy, vc)
-    vs = slip_speed_kernel(vx, vy, vc)
-    mu_s, mu_k = friction_kernel(pressure, vs, surface, c)
-    fx, fy, _, _, fx_sl, fy_sl, fz_sl, psi = brush_kernel(
-        sigma_x, sigma_y, fz, mu_s, mu_k, c.a0, c.fz0, c.cx, c.cy
-    )
+    fx, fy, mu_k, psi, fz_sl, vs = tyre_force_kernel(vx, vy, vc, fz, pressure, surface, c)
     p_slide = mu_k * fz_sl * vs  # thesis 5-4: |F_slide| Vs, |F_slide| = mu_k Fz_slide
     f_roll = rolling_resistance_kernel(vx, fz, c.rr_coeff, c.rr_speed_ref)
     p_roll = f_roll * abs(vx)  # thesis 5-3

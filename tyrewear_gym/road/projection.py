@@ -19,7 +19,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from .._jit import kernel
 
 #: Half width of the local search window around the hint, m: far more than a car travels in
 #: one step, small enough (tens of metres) to keep the search a few hundred chords.
@@ -31,10 +32,8 @@ NO_HINT: int = -1
 
 _TWO_PI = 2.0 * math.pi
 
-#: Compile with numba, cached on disk. ``error_model="numpy"`` drops Python's zero-division
-#: checks from the hot loops: every denominator here is positive by construction (``ds``,
-#: ``length``, a chord's length, the norm of two blended unit normals less than pi apart).
-kernel = njit(cache=True, error_model="numpy")
+# Every denominator here is positive by construction (``ds``, ``length``, a chord's length,
+# the norm of two blended unit normals less than pi apart), as ``kernel`` requires.
 
 
 @kernel

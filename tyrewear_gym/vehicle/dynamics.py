@@ -36,14 +36,14 @@ import math
 
 import numpy as np
 
-from ..physics._jit import kernel
+from .._jit import kernel, kernel_inline
 from ..physics.brush import contact_half_length_kernel
 from ..physics.constants import V_EPS, G
-from ..physics.slip import slip_angle_kernel, slip_ratio_kernel
 from ..physics.params import TyreConsts
-from ..physics.tyre import tyre_step_kernel
+from ..physics.slip import slip_angle_kernel, slip_ratio_kernel
+from ..physics.tyre import tyre_force_kernel, tyre_step_kernel
 from .params import N_WHEELS, VehicleConsts, VehicleParams
-from .state import VehicleOutputs, VehicleState
+from .state import VehicleOutputs, VehicleState, outputs_view, state_view
 
 #: ``mode`` of :func:`step_cars`: ``u0`` is drive (> 0) or brake (< 0) as a fraction of the
 #: maximum, ``u1`` the steering angle target, rad.
@@ -54,6 +54,11 @@ SLIP_MODE = 1
 
 #: Slip velocity below which the secant damping is replaced by its small-slip limit, m/s.
 _SECANT_MIN_SLIP = 1e-9
+#: Finite-difference step of the tangent damping, as a fraction of the slip denominator.
+_TANGENT_STEP = 1e-4
+#: Normalised slip from which the tangent replaces the secant: below it the brush force is
+#: nearly linear in slip and the two agree; near and past the force peak they part.
+_TANGENT_PSI = 0.5
 #: Wheel spin below which the powertrain is taken as torque- rather than power-limited, rad/s.
 _MIN_POWER_SPIN = 1e-3
 
@@ -102,7 +107,15 @@ def _solve3(s00, s01, s02, s11, s12, s22, b0, b1, b2):
             (c02 * b0 + c12 * b1 + c22 * b2) / det)
 
 
-@kernel
+@kernel_inline
+def wheel_torque_estimate(drive_total, brake_total, w, omega, c):
+    """Commanded torque on wheel ``w``, N m: drive minus brake against the spin (an estimate
+    of the torque that changes its slip, for choosing the tyre's damping)."""
+    brake = brake_total * c.brake_share[w]
+    return drive_total * c.drive_share[w] - (math.copysign(brake, omega) if omega != 0.0 else 0.0)
+
+
+@kernel_inline
 def _solve_body(k, q, w_scr):
     """Body increments ``(dvx, dvy, dr)``: the wheels' rows eliminated (Schur complement of
     the arrow matrix) where free, their spin increment moved to the right-hand side where
@@ -131,7 +144,7 @@ def _solve_body(k, q, w_scr):
     return _solve3(k00, k01, k02, k11, k12, k22, q0, q1, q2)
 
 
-@kernel
+@kernel_inline
 def _wheel_increment(w_scr, w, dvx, dvy, dr):
     """Spin increment of wheel ``w`` given the body's increments."""
     if w_scr[_FIXED, w] != 0.0:
@@ -140,7 +153,7 @@ def _wheel_increment(w_scr, w, dvx, dvy, dr):
             - w_scr[_GR, w] * dr) / w_scr[_D, w]
 
 
-@kernel
+@kernel_inline
 def _limit_spin(mode, u0, w, solved, available, c, dt, w_scr):
     """Wheel spin after the ideal slip controllers (ABS, traction control, slip mode), rad/s.
 
@@ -168,7 +181,7 @@ def _limit_spin(mode, u0, w, solved, available, c, dt, w_scr):
     return new
 
 
-@kernel
+@kernel_inline
 def _substep(st, out, i, mode, u0, u1, mass, t_air, surface, c, tc, dt, lag, last, w_scr):
     """One substep of car ``i``; ``lag`` is the load-transfer filter's gain for ``dt``, and
     ``out`` is written only on the ``last`` substep of a step."""
@@ -211,19 +224,32 @@ def _substep(st, out, i, mode, u0, u1, mass, t_air, surface, c, tc, dt, lag, las
         vxw, vyw = cd * vxb + sd * vyb, -sd * vxb + cd * vyb
         vcw = re * st.omega[i, w]
         load = max(fz[w], 0.0)
+        pressure = st.pressure[i, w]  # at the substep's start, where the forces are taken
         res = tyre_step_kernel(st.temperature[i, w], st.wear[i, w], st.sliding_work[i, w],
                                vxw, vyw, vcw, load, t_air, surface, dt, tc)
         st.temperature[i, w], st.pressure[i, w] = res[0], res[1]
         st.wear[i, w], st.sliding_work[i, w] = res[2], res[3]
         fx, fy, f_roll = res[4], res[5], res[6]
 
-        # Secant damping of the tyre, N per m/s of slip velocity (>= 0: F has the slip's sign).
+        # Damping of the tyre, N per m/s of slip velocity. Laterally, and longitudinally when
+        # the slip velocity could change sign within the substep, the secant F / v_slip (>= 0:
+        # F has the slip's sign), which cannot overshoot zero slip: that is what keeps a
+        # locked wheel from chattering as the car stops. Otherwise, near and past the force
+        # peak, longitudinally the tangent dFx/dvc clipped at 0, so that a wheel past its peak
+        # locks or spins up as fast as it physically does instead of being held back by the
+        # secant's damping.
         a = contact_half_length_kernel(load, tc.a0, tc.fz0)
         denom = max(abs(vcw), V_EPS)
         slip_x = vcw - vxw
         kx = fx / slip_x if abs(slip_x) > _SECANT_MIN_SLIP else 2.0 * tc.cx * a * a / denom
         ky = fy / -vyw if abs(vyw) > _SECANT_MIN_SLIP else 2.0 * tc.cy * a * a / denom
         kx, ky = max(kx, 0.0), max(ky, 0.0)
+        slip_rate = re * (wheel_torque_estimate(drive_total, brake_total, w, st.omega[i, w], c)
+                          - re * fx) / inertia
+        if res[8] >= _TANGENT_PSI and abs(slip_x) > abs(slip_rate) * dt:
+            h = _TANGENT_STEP * denom
+            fx_h = tyre_force_kernel(vxw, vyw, vcw + h, load, pressure, surface, tc)[0]
+            kx = max((fx_h - fx) / h, 0.0)
 
         # Wheel-frame unit directions as rows of d(v_wheel)/d(vx, vy, r).
         ax0, ax1, ax2 = cd, sd, -cd * yw + sd * xw
@@ -320,25 +346,29 @@ def _substep(st, out, i, mode, u0, u1, mass, t_air, surface, c, tc, dt, lag, las
 
 
 @kernel
-def step_cars_kernel(state, outputs, mode, u0, u1, mass, t_air, surface, vehicle, tyre, dt,
-                     n_substeps):
-    """Advance every car by ``n_substeps`` substeps of ``dt`` seconds, in place.
+def advance_cars(st, out, mode, u0, u1, mass, t_air, surface, c, tc, dt, n_substeps):
+    """Advance every car of ``st`` by ``n_substeps`` substeps of ``dt`` seconds, in place.
 
-    ``state``, ``outputs``, ``vehicle`` and ``tyre`` are *plain* tuples of a
-    :class:`VehicleState`, :class:`VehicleOutputs`, :class:`VehicleConsts` and
-    :class:`~tyrewear_gym.physics.TyreConsts`: numba types plain tuples at a call several times
-    faster than named ones, which matters to a single car's step. They are named again here.
+    ``c`` and ``tc`` are the :class:`VehicleConsts` and
+    :class:`~tyrewear_gym.physics.TyreConsts`; ``out`` receives the last substep's forces.
     """
-    st = VehicleState(*state)
-    out = VehicleOutputs(*outputs)
-    c = VehicleConsts(*vehicle)
-    tc = TyreConsts(*tyre)
     w_scr = np.empty((_N_SCRATCH, N_WHEELS))
     lag = 1.0 - math.exp(-dt / c.load_transfer_time)
     for i in range(st.x.shape[0]):
         for k in range(n_substeps):
             _substep(st, out, i, mode, u0[i], u1[i], mass[i], t_air[i], surface[i], c, tc, dt,
                      lag, k == n_substeps - 1, w_scr)
+
+
+@kernel
+def step_cars_kernel(scalars, wheels, outputs, mode, u0, u1, mass, t_air, surface, vehicle,
+                     tyre, dt, n_substeps):
+    """:func:`advance_cars` on a state's buffers (:attr:`VehicleState.buffers`,
+    :attr:`VehicleOutputs.buffer`), with the constants as *plain* tuples: numba takes two
+    arrays and plain tuples several times faster than fifteen arrays and named tuples, which
+    matters to a single car's step."""
+    advance_cars(state_view(scalars, wheels), outputs_view(outputs), mode, u0, u1, mass, t_air,
+                 surface, VehicleConsts(*vehicle), TyreConsts(*tyre), dt, n_substeps)
 
 
 def step_cars(state: VehicleState, outputs: VehicleOutputs, params: VehicleParams,
@@ -366,7 +396,8 @@ def step_cars(state: VehicleState, outputs: VehicleOutputs, params: VehicleParam
     def per_car(value: np.ndarray | float) -> np.ndarray:
         return np.ascontiguousarray(np.broadcast_to(np.asarray(value, dtype=np.float64), (n,)))
 
-    step_cars_kernel(tuple(state), tuple(outputs), mode, per_car(u0), per_car(u1),
+    scalars, wheels = state.buffers
+    step_cars_kernel(scalars, wheels, outputs.buffer, mode, per_car(u0), per_car(u1),
                      per_car(params.mass if mass is None else mass), per_car(t_air),
                      per_car(surface), tuple(params.consts()), tuple(params.tyre.consts()),
                      duration / n_substeps, n_substeps)

@@ -7,8 +7,14 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._jit import kernel
 from ..physics import gauge_pressure
 from .params import N_WHEELS, VehicleParams
+
+#: Per-car fields of :class:`VehicleState`, then its per-wheel fields (the order of both).
+SCALAR_FIELDS: tuple[str, ...] = ("x", "y", "yaw", "vx", "vy", "yaw_rate", "steer", "ax", "ay",
+                                  "drive_energy")
+WHEEL_FIELDS: tuple[str, ...] = ("omega", "temperature", "pressure", "wear", "sliding_work")
 
 
 class VehicleState(NamedTuple):
@@ -17,10 +23,14 @@ class VehicleState(NamedTuple):
     x, y: position of the centre of gravity in the world, m. yaw: heading, rad (0 along world x,
     counter-clockwise positive). vx, vy: body velocity, m/s. yaw_rate: rad/s. steer: road-wheel
     angle of the front wheels, rad. ax, ay: body acceleration as felt by the suspension (the
-    lagged value that sets load transfer), m/s^2. omega: wheel spin, rad/s, (n, 4).
-    temperature: tyre temperature, K. pressure: gauge tyre pressure, Pa. wear: cumulative worn
-    volume, m^3. sliding_work: cumulative sliding-friction work, J (all (n, 4)). drive_energy:
-    cumulative positive work of the drive torque at the wheels, J, (n,).
+    lagged value that sets load transfer), m/s^2. drive_energy: cumulative positive work of the
+    drive torque at the wheels, J. Per wheel, (n, 4): omega: wheel spin, rad/s. temperature:
+    tyre temperature, K. pressure: gauge tyre pressure, Pa. wear: cumulative worn volume, m^3.
+    sliding_work: cumulative sliding-friction work, J.
+
+    The fields are rows of two buffers, ``(10, n)`` and ``(5, n, 4)`` (:attr:`buffers`): the
+    compiled step takes those two arrays rather than fifteen, which keeps a single car's call
+    cheap.
     """
 
     x: np.ndarray
@@ -32,12 +42,25 @@ class VehicleState(NamedTuple):
     steer: np.ndarray
     ax: np.ndarray
     ay: np.ndarray
+    drive_energy: np.ndarray
     omega: np.ndarray
     temperature: np.ndarray
     pressure: np.ndarray
     wear: np.ndarray
     sliding_work: np.ndarray
-    drive_energy: np.ndarray
+
+    @classmethod
+    def zeros(cls, n: int) -> VehicleState:
+        """``n`` cars, all zeros, as views of two fresh buffers."""
+        return cls(*np.zeros((len(SCALAR_FIELDS), n)), *np.zeros((len(WHEEL_FIELDS), n, N_WHEELS)))
+
+    @property
+    def buffers(self) -> tuple[np.ndarray, np.ndarray]:
+        """The ``(10, n)`` and ``(5, n, 4)`` arrays the fields are rows of."""
+        scalars, wheels = self.x.base, self.omega.base
+        if scalars is None or wheels is None or scalars.shape[0] != len(SCALAR_FIELDS):
+            raise ValueError("this VehicleState was not built by VehicleState.zeros()")
+        return scalars, wheels
 
     @property
     def n(self) -> int:
@@ -46,11 +69,12 @@ class VehicleState(NamedTuple):
 
     def copy(self) -> VehicleState:
         """A deep copy (the compiled step updates states in place)."""
-        return VehicleState(*(a.copy() for a in self))
+        return self.select(slice(None))
 
     def select(self, index: ArrayLike) -> VehicleState:
-        """The cars at ``index`` (a copy)."""
-        return VehicleState(*(a[index].copy() for a in self))
+        """The cars at ``index``, copied into fresh buffers."""
+        scalars, wheels = self.buffers
+        return VehicleState(*scalars[:, index].copy(), *wheels[:, index].copy())
 
 
 class VehicleOutputs(NamedTuple):
@@ -58,6 +82,7 @@ class VehicleOutputs(NamedTuple):
 
     fx, fy: tyre forces, N. fz: normal loads, N. kappa: slip ratio. alpha: slip angle, rad.
     p_slide: sliding-friction power, W. drive_torque, brake_torque: applied torques, N m.
+    The fields are rows of one ``(8, n, 4)`` buffer (:attr:`buffer`).
     """
 
     fx: np.ndarray
@@ -71,7 +96,26 @@ class VehicleOutputs(NamedTuple):
 
     @classmethod
     def empty(cls, n: int) -> VehicleOutputs:
-        return cls(*(np.zeros((n, N_WHEELS)) for _ in cls._fields))
+        return cls(*np.zeros((len(cls._fields), n, N_WHEELS)))
+
+    @property
+    def buffer(self) -> np.ndarray:
+        return self.fx.base
+
+
+@kernel
+def state_view(scalars: np.ndarray, wheels: np.ndarray) -> VehicleState:
+    """The :class:`VehicleState` whose fields are the rows of its two buffers (compiled)."""
+    return VehicleState(scalars[0], scalars[1], scalars[2], scalars[3], scalars[4], scalars[5],
+                        scalars[6], scalars[7], scalars[8], scalars[9], wheels[0], wheels[1],
+                        wheels[2], wheels[3], wheels[4])
+
+
+@kernel
+def outputs_view(buffer: np.ndarray) -> VehicleOutputs:
+    """The :class:`VehicleOutputs` whose fields are the rows of its buffer (compiled)."""
+    return VehicleOutputs(buffer[0], buffer[1], buffer[2], buffer[3], buffer[4], buffer[5],
+                          buffer[6], buffer[7])
 
 
 def initial_state(n: int, params: VehicleParams, speed: ArrayLike = 0.0, x: ArrayLike = 0.0,
@@ -91,12 +135,10 @@ def initial_state(n: int, params: VehicleParams, speed: ArrayLike = 0.0, x: Arra
     v = per_car(speed)
     t_tyre = params.tyre.t_cold if tyre_temperature is None else tyre_temperature
     temperature = np.broadcast_to(np.asarray(t_tyre, dtype=np.float64).reshape(
-        (-1, 1) if np.ndim(t_tyre) == 1 else np.shape(t_tyre)), (n, N_WHEELS)).copy()
-    zeros4 = np.zeros((n, N_WHEELS))
-    return VehicleState(
-        x=per_car(x), y=per_car(y), yaw=per_car(yaw), vx=v, vy=np.zeros(n),
-        yaw_rate=np.zeros(n), steer=np.zeros(n), ax=np.zeros(n), ay=np.zeros(n),
-        omega=np.repeat((v / params.rolling_radius)[:, None], N_WHEELS, axis=1),
-        temperature=temperature, pressure=np.asarray(gauge_pressure(temperature, params.tyre)),
-        wear=zeros4, sliding_work=zeros4.copy(), drive_energy=np.zeros(n),
-    )
+        (-1, 1) if np.ndim(t_tyre) == 1 else np.shape(t_tyre)), (n, N_WHEELS))
+    st = VehicleState.zeros(n)
+    st.x[:], st.y[:], st.yaw[:], st.vx[:] = per_car(x), per_car(y), per_car(yaw), v
+    st.omega[:] = (v / params.rolling_radius)[:, None]
+    st.temperature[:] = temperature
+    st.pressure[:] = gauge_pressure(temperature, params.tyre)
+    return st

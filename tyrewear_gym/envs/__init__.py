@@ -1,0 +1,20 @@
+"""Gymnasium environments: :class:`TyreWearEnv` and its batched twin :class:`TyreWearVectorEnv`."""
+
+from .config import ActionMode, EnvConfig, Randomisation, RewardWeights
+from .core import REWARD_TERMS, CarBatch
+from .observation import LAYOUT, OBS_SIZE
+from .tyre_wear_env import TyreWearEnv
+from .vector_env import TyreWearVectorEnv
+
+__all__ = [
+    "LAYOUT",
+    "OBS_SIZE",
+    "REWARD_TERMS",
+    "ActionMode",
+    "CarBatch",
+    "EnvConfig",
+    "Randomisation",
+    "RewardWeights",
+    "TyreWearEnv",
+    "TyreWearVectorEnv",
+]

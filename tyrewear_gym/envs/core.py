@@ -1,0 +1,339 @@
+"""The batched simulation behind both environments: cars, route, reward, observation.
+
+:class:`CarBatch` holds ``n`` cars in numpy arrays with a leading car axis and advances all of
+them in one compiled call per step (:func:`env_step_kernel`: vehicle substeps, projection onto
+the route, reward, episode end and observation), so the single environment (a batch of one)
+and the vector environment run the same code.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .._jit import kernel
+from ..physics.params import TyreConsts
+from ..physics.wear import projected_life_kernel, tread_depth_kernel
+from ..road.projection import preview, project_point, sample_scalar, wrap_angle
+from ..road.route import RouteArrays
+from ..vehicle import SLIP_MODE, TORQUE_MODE, VehicleOutputs, initial_state
+from ..vehicle.dynamics import step_cars_kernel
+from ..vehicle.params import N_WHEELS
+from ..vehicle.state import outputs_view, state_view
+from . import observation as ob
+from .config import ActionMode, EnvConfig
+
+#: Names of the reward's terms, in the order of :attr:`CarBatch.terms` columns.
+REWARD_TERMS: tuple[str, ...] = ("progress", "time", "wear", "temperature", "speeding",
+                                 "off_road", "success")
+(_T_PROGRESS, _T_TIME, _T_WEAR, _T_TEMPERATURE, _T_SPEEDING, _T_OFF_ROAD,
+ _T_SUCCESS) = range(len(REWARD_TERMS))
+# Indices into RewardWeights.as_tuple().
+(_W_PROGRESS, _W_TIME, _W_WEAR, _W_TEMPERATURE, _W_THRESHOLD, _W_SPEEDING, _W_OFF_ROAD,
+ _W_SUCCESS) = range(8)
+
+#: Observations are clipped to +-this (slip ratios of a spinning wheel reach hundreds).
+OBS_CLIP: float = 10.0
+#: Speed below which a step's distance is taken as this speed's, m/s, for wear *per km*: a
+#: car standing on spinning wheels wears without moving, and its rate must stay finite.
+WEAR_RATE_MIN_SPEED: float = 1.0
+#: mm^3 per m^3 and m per km, for the reported wear rates.
+MM3_PER_M3: float = 1e9
+M_PER_KM: float = 1e3
+#: Distance short of the finish that counts as finished, m (the projection's resolution).
+FINISH_TOLERANCE: float = 0.5
+
+_CURVATURE_PREVIEW = np.array(ob.CURVATURE_PREVIEW_M)
+_SPEED_LIMIT_PREVIEW = np.array(ob.SPEED_LIMIT_PREVIEW_M)
+_OBS_OFFSET, _OBS_SCALE = ob.LAYOUT.scales()
+
+
+@kernel
+def _write_observation(i, st, out, ra, obs, time_left_fraction, progress_fraction, offset,
+                       heading_error, s_local, t_air, wear_rate, scratch):
+    """Row ``i`` of the observation: the raw quantities, then scaled by :data:`.LAYOUT`."""
+    o = obs[i]
+    o[ob.I_SPEED] = st.vx[i]
+    o[ob.I_LATERAL_VELOCITY] = st.vy[i]
+    o[ob.I_YAW_RATE] = st.yaw_rate[i]
+    o[ob.I_OFFSET] = offset
+    o[ob.I_HEADING] = heading_error
+    here, curv_c, lim_c, curv_l, lim_l = scratch
+    here[0] = s_local
+    preview(ra, here, _CURVATURE_PREVIEW, curv_c, lim_c)
+    preview(ra, here, _SPEED_LIMIT_PREVIEW, curv_l, lim_l)
+    for j in range(_CURVATURE_PREVIEW.shape[0]):
+        o[ob.I_CURVATURE + j] = curv_c[0, j]
+    for j in range(_SPEED_LIMIT_PREVIEW.shape[0]):
+        o[ob.I_SPEED_LIMIT + j] = lim_l[0, j]
+    total = 0.0
+    for w in range(N_WHEELS):
+        o[ob.I_TEMPERATURE + w] = st.temperature[i, w]
+        o[ob.I_PRESSURE + w] = st.pressure[i, w]
+        o[ob.I_SLIP_RATIO + w] = out.kappa[i, w]
+        o[ob.I_SLIP_ANGLE + w] = out.alpha[i, w]
+        o[ob.I_LOAD + w] = out.fz[i, w]
+        o[ob.I_WEAR_RATE + w] = wear_rate[i, w]
+        total += st.wear[i, w] * MM3_PER_M3
+    o[ob.I_CUM_WEAR] = total
+    o[ob.I_PROGRESS] = progress_fraction
+    o[ob.I_TIME_LEFT] = time_left_fraction
+    o[ob.I_AIR] = t_air
+    for j in range(o.shape[0]):
+        o[j] = min(max((o[j] - _OBS_OFFSET[j]) / _OBS_SCALE[j], -OBS_CLIP), OBS_CLIP)
+
+
+@kernel
+def _observation_scratch():
+    """Small work arrays of the look-ahead, allocated once per kernel call."""
+    n_c = _CURVATURE_PREVIEW.shape[0]
+    n_l = _SPEED_LIMIT_PREVIEW.shape[0]
+    return (np.empty(1), np.empty((1, n_c)), np.empty((1, n_c)), np.empty((1, n_l)),
+            np.empty((1, n_l)))
+
+
+class Cars(NamedTuple):
+    """Per-car quantities of the environment beyond the vehicle's state, (n,) each; the rows
+    of one ``(12, n)`` buffer, so the compiled step takes one array for all of them.
+
+    time: s since the start. progress: m along the route, unwrapped over laps. s_local: m
+    along the route, in [0, length). offset: m left of the centreline. heading_error: rad.
+    mass: kg. t_air: K. road_factor: this car's randomised road-friction factor. surface:
+    friction factor under the car (route x road_factor). reward: last step's. u0, u1: last
+    step's physical controls.
+    """
+
+    time: np.ndarray
+    progress: np.ndarray
+    s_local: np.ndarray
+    offset: np.ndarray
+    heading_error: np.ndarray
+    mass: np.ndarray
+    t_air: np.ndarray
+    road_factor: np.ndarray
+    surface: np.ndarray
+    reward: np.ndarray
+    u0: np.ndarray
+    u1: np.ndarray
+
+
+@kernel
+def cars_view(b):
+    """The :class:`Cars` whose fields are the rows of ``b`` (compiled)."""
+    return Cars(b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8], b[9], b[10], b[11])
+
+
+# Rows of the (3, n) flags buffer and of the (2, n, 4) per-tyre buffer.
+_F_TERMINATED, _F_TRUNCATED, _F_SUCCESS = range(3)
+_R_WEAR_RATE, _R_WEAR_BEFORE = range(2)
+
+
+@kernel
+def observe_kernel(scalars, wheels, outputs, cars, tyre_rows, route, index, finish, time_limit,
+                   obs):
+    """Fill the observation rows of the cars in ``index`` from their current state."""
+    st = state_view(scalars, wheels)
+    out = outputs_view(outputs)
+    cv = cars_view(cars)
+    ra = RouteArrays(*route)
+    scratch = _observation_scratch()
+    for k in range(index.shape[0]):
+        i = index[k]
+        _write_observation(i, st, out, ra, obs, 1.0 - cv.time[i] / time_limit,
+                           cv.progress[i] / finish, cv.offset[i], cv.heading_error[i],
+                           cv.s_local[i], cv.t_air[i], tyre_rows[_R_WEAR_RATE], scratch)
+
+
+@kernel
+def env_step_kernel(scalars, wheels, outputs, cars, flags, tyre_rows, hint, obs, terms, mode,
+                    vehicle, tyre, route, weights, dt, n_substeps, control_period, finish,
+                    time_limit):
+    """One environment step of every car: drive, locate on the route, reward, end, observe.
+
+    Takes buffers (:attr:`VehicleState.buffers`, :class:`Cars`, flags, per-tyre rows) and
+    plain tuples of constants: few arguments keep a single car's call cheap.
+    """
+    st = state_view(scalars, wheels)
+    out = outputs_view(outputs)
+    cv = cars_view(cars)
+    ra = RouteArrays(*route)
+    wear_rate, wear_before = tyre_rows[_R_WEAR_RATE], tyre_rows[_R_WEAR_BEFORE]
+    n = st.x.shape[0]
+    for i in range(n):
+        cv.surface[i] = cv.road_factor[i] * sample_scalar(ra, cv.s_local[i])[5]
+        for w in range(N_WHEELS):
+            wear_before[i, w] = st.wear[i, w]
+    step_cars_kernel(scalars, wheels, outputs, mode, cv.u0, cv.u1, cv.mass, cv.t_air,
+                     cv.surface, vehicle, tyre, dt, n_substeps)
+    scratch = _observation_scratch()
+    for i in range(n):
+        s, off, road_heading, idx = project_point(ra, st.x[i], st.y[i], hint[i])
+        ds = s - cv.s_local[i]
+        if ra.closed:
+            # The short way round: a step never covers half a loop.
+            ds -= ra.length * math.floor(ds / ra.length + 0.5)
+        cv.s_local[i], cv.offset[i], hint[i] = s, off, idx
+        cv.heading_error[i] = wrap_angle(st.yaw[i] - road_heading)
+        cv.progress[i] += ds
+        cv.time[i] += control_period
+
+        step_distance = max(abs(st.vx[i]), WEAR_RATE_MIN_SPEED) * control_period
+        worn = 0.0
+        over = 0.0
+        for w in range(N_WHEELS):
+            dq = st.wear[i, w] - wear_before[i, w]
+            worn += dq
+            wear_rate[i, w] = dq * MM3_PER_M3 * M_PER_KM / step_distance
+            over += max(st.temperature[i, w] - weights[_W_THRESHOLD], 0.0)
+        speed_over = max(st.vx[i] - sample_scalar(ra, s)[4], 0.0)
+        left_road = abs(off) > ra.half_width
+        done = cv.progress[i] >= finish - FINISH_TOLERANCE
+        t = terms[i]
+        t[_T_PROGRESS] = weights[_W_PROGRESS] * ds
+        t[_T_TIME] = -weights[_W_TIME] * control_period
+        t[_T_WEAR] = -weights[_W_WEAR] * worn * MM3_PER_M3
+        t[_T_TEMPERATURE] = -weights[_W_TEMPERATURE] * over * control_period
+        t[_T_SPEEDING] = -weights[_W_SPEEDING] * speed_over * control_period
+        t[_T_OFF_ROAD] = -weights[_W_OFF_ROAD] if left_road else 0.0
+        t[_T_SUCCESS] = weights[_W_SUCCESS] if done and not left_road else 0.0
+        total = 0.0
+        for j in range(t.shape[0]):
+            total += t[j]
+        cv.reward[i] = total
+        flags[_F_SUCCESS, i] = done and not left_road
+        flags[_F_TERMINATED, i] = done or left_road
+        flags[_F_TRUNCATED, i] = (not flags[_F_TERMINATED, i]) and \
+            cv.time[i] >= time_limit - 1e-9
+        _write_observation(i, st, out, ra, obs, 1.0 - cv.time[i] / time_limit,
+                           cv.progress[i] / finish, off, cv.heading_error[i], s, cv.t_air[i],
+                           wear_rate, scratch)
+
+
+@kernel
+def tyre_life_kernel(wear, wear_rate_mm3_per_km, tyre, out_km):
+    """Projected distance to the tread limit, km, per tyre at its current wear rate (inf if
+    the tyre is not wearing)."""
+    tc = TyreConsts(*tyre)
+    for i in range(wear.shape[0]):
+        for w in range(wear.shape[1]):
+            rate = wear_rate_mm3_per_km[i, w] / (MM3_PER_M3 * M_PER_KM)
+            if rate > 0.0:
+                depth = tread_depth_kernel(wear[i, w], tc)
+                out_km[i, w] = projected_life_kernel(depth, rate, tc) / M_PER_KM
+            else:
+                out_km[i, w] = np.inf
+
+
+class CarBatch:
+    """``n`` cars on one route; every per-car quantity is an array with a leading car axis.
+
+    Attributes (views of the buffers the compiled step takes): ``state`` (a
+    :class:`~tyrewear_gym.vehicle.VehicleState`), ``outputs``, the fields of :class:`Cars`
+    (``time``, ``progress``, ``mass``, ``t_air``, ...), ``terminated``, ``truncated``,
+    ``success``, ``wear_rate`` (mm^3/km, (n, 4)), ``obs`` and ``terms`` (reward terms,
+    columns :data:`REWARD_TERMS`).
+    """
+
+    def __init__(self, n: int, config: EnvConfig) -> None:
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"n={n!r}: expected an integer >= 1")
+        self.n = n = int(n)
+        self.config = config
+        self.state = initial_state(n, config.vehicle)
+        self.outputs = VehicleOutputs.empty(n)
+        self._cars = np.zeros((len(Cars._fields), n))
+        self.cars = Cars(*self._cars)
+        self._flags = np.zeros((3, n), dtype=bool)
+        self.terminated, self.truncated, self.success = self._flags
+        self._tyre_rows = np.zeros((2, n, N_WHEELS))
+        self.wear_rate = self._tyre_rows[_R_WEAR_RATE]
+        self.hint = np.full(n, -1, dtype=np.int64)
+        self.obs = np.zeros((n, ob.OBS_SIZE), dtype=np.float32)
+        self.terms = np.zeros((n, len(REWARD_TERMS)))
+        self._vehicle_t = tuple(config.vehicle.consts())
+        self._tyre_t = tuple(config.tyre.consts())
+        self._route_t = tuple(config.route.arrays)
+        self._weights_t = config.reward.as_tuple()
+        self._mode = SLIP_MODE if config.action_mode is ActionMode.SLIP else TORQUE_MODE
+        if self._mode == SLIP_MODE:
+            self._action_scale = (config.slip_ratio_range, config.slip_angle_range)
+        else:
+            self._action_scale = (1.0, config.vehicle.max_steer)
+        self._dt = config.control_period / config.n_substeps
+        self.time_limit = config.episode_time_limit
+        self.cars.mass[:] = config.vehicle.mass
+        self.cars.t_air[:] = config.air_temperature[0]
+        self.cars.road_factor[:] = 1.0
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        # The per-car fields of Cars read as attributes: batch.time, batch.progress, ...
+        if name in Cars._fields:
+            return getattr(self.__dict__["cars"], name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def reset(self, index: np.ndarray, rngs: list[np.random.Generator]) -> None:
+        """Start the cars at ``index`` afresh, each drawing its randomisation from its own
+        generator ``rngs[i]`` (so car ``i`` of a batch matches a single env seeded alike)."""
+        cfg, rnd, cars = self.config, self.config.randomisation, self.cars
+        vp = cfg.vehicle
+        x0, y0, h0 = cfg.route.pose_at(0.0)
+        idx = np.asarray(index, dtype=np.int64)
+        scalars, wheels = self.state.buffers
+        for i in idx:
+            rng = rngs[i]
+            # Every quantity is drawn in a fixed order, randomised or not, so that turning
+            # one on does not shift the others' draws.
+            t_air = rng.uniform(*cfg.air_temperature)
+            payload = rng.uniform(*rnd.payload) if rnd.payload else 0.0
+            t_tyre = (rng.uniform(*rnd.initial_tyre_temperature)
+                      if rnd.initial_tyre_temperature else vp.tyre.t_cold)
+            friction = rng.uniform(*rnd.road_friction) if rnd.road_friction else 1.0
+            fresh_s, fresh_w = initial_state(1, vp, speed=cfg.initial_speed, x=x0, y=y0, yaw=h0,
+                                             tyre_temperature=t_tyre).buffers
+            scalars[:, i] = fresh_s[:, 0]
+            wheels[:, i] = fresh_w[:, 0]
+            cars.mass[i] = vp.mass + payload
+            cars.t_air[i] = t_air
+            cars.road_factor[i] = friction
+        for name in ("time", "progress", "s_local", "offset", "heading_error", "reward", "u0",
+                     "u1"):
+            getattr(cars, name)[idx] = 0.0
+        self.hint[idx] = 0  # the start of the route: a local search finds the car
+        self._tyre_rows[:, idx] = 0.0
+        self.terms[idx] = 0.0
+        self._flags[:, idx] = False
+        self.outputs.buffer[:, idx] = 0.0
+        self.outputs.fz[idx] = vp.static_wheel_loads * (cars.mass[idx] / vp.mass)[:, None]
+        cars.surface[idx] = cars.road_factor[idx] * cfg.route.friction_at(0.0)
+        observe_kernel(scalars, wheels, self.outputs.buffer, self._cars, self._tyre_rows,
+                       self._route_t, idx, cfg.finish_distance, self.time_limit, self.obs)
+
+    def step(self, actions: np.ndarray) -> None:
+        """Advance every car by one control period under ``actions`` (n, 2) in [-1, 1]."""
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape != (self.n, 2):
+            if a.size != 2 * self.n:
+                raise ValueError(f"actions of shape {np.shape(actions)}: expected ({self.n}, 2)")
+            a = a.reshape(self.n, 2)
+        if not np.isfinite(a).all():
+            raise ValueError(f"actions must be finite, got {a[~np.isfinite(a)][0]!r}")
+        u0, u1 = self.cars.u0, self.cars.u1
+        np.clip(a[:, 0], -1.0, 1.0, out=u0)
+        np.clip(a[:, 1], -1.0, 1.0, out=u1)
+        u0 *= self._action_scale[0]
+        u1 *= self._action_scale[1]
+        scalars, wheels = self.state.buffers
+        cfg = self.config
+        env_step_kernel(scalars, wheels, self.outputs.buffer, self._cars, self._flags,
+                        self._tyre_rows, self.hint, self.obs, self.terms, self._mode,
+                        self._vehicle_t, self._tyre_t, self._route_t, self._weights_t, self._dt,
+                        cfg.n_substeps, cfg.control_period, cfg.finish_distance,
+                        self.time_limit)
+
+    def tyre_life_km(self) -> np.ndarray:
+        """Projected tyre life at the current wear rates, km, (n, 4); inf where not wearing."""
+        out = np.empty((self.n, N_WHEELS))
+        tyre_life_kernel(self.state.wear, self.wear_rate, self._tyre_t, out)
+        return out

@@ -1,0 +1,74 @@
+"""The ``info`` dictionaries of the environments, built from a :class:`CarBatch`.
+
+Per-tyre entries are arrays of 4 (front-left, front-right, rear-left, rear-right), fresh
+copies that later steps do not touch.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..vehicle.state import SCALAR_FIELDS, WHEEL_FIELDS, VehicleOutputs
+from .core import MM3_PER_M3, REWARD_TERMS, CarBatch, Cars
+
+_VX, _ENERGY = SCALAR_FIELDS.index("vx"), SCALAR_FIELDS.index("drive_energy")
+_TEMPERATURE, _PRESSURE, _WEAR = (WHEEL_FIELDS.index(f)
+                                  for f in ("temperature", "pressure", "wear"))
+_KAPPA, _ALPHA, _FX, _FY, _FZ = (VehicleOutputs._fields.index(f)
+                                 for f in ("kappa", "alpha", "fx", "fy", "fz"))
+_PROGRESS, _TIME, _OFFSET, _T_AIR = (Cars._fields.index(f)
+                                     for f in ("progress", "time", "offset", "t_air"))
+
+
+def _info(scalars: np.ndarray, wheels: np.ndarray, outputs: np.ndarray, cars: np.ndarray,
+          wear_rate: np.ndarray, life: np.ndarray, terms: np.ndarray,
+          success: np.ndarray) -> dict[str, Any]:
+    """The info from one car's (or every car's) copied rows; leading axes carry through."""
+    return {
+        "distance": cars[_PROGRESS],
+        "speed": scalars[_VX],
+        "time": cars[_TIME],
+        "temperature": wheels[_TEMPERATURE],
+        "pressure": wheels[_PRESSURE],
+        "slip_ratio": outputs[_KAPPA],
+        "slip_angle": outputs[_ALPHA],
+        "fx": outputs[_FX],
+        "fy": outputs[_FY],
+        "fz": outputs[_FZ],
+        "wear_mm3": wheels[_WEAR] * MM3_PER_M3,
+        "wear_rate_mm3_per_km": wear_rate,
+        "tyre_life_km": life,
+        "lateral_offset": cars[_OFFSET],
+        "energy_J": scalars[_ENERGY],
+        "air_temperature": cars[_T_AIR],
+        "reward_terms": {name: terms[..., j] for j, name in enumerate(REWARD_TERMS)},
+        "is_success": success,
+    }
+
+
+def single_info(batch: CarBatch, i: int = 0) -> dict[str, Any]:
+    """The info of car ``i``, scalars as Python floats."""
+    scalars, wheels = batch.state.buffers
+    info = _info(scalars[:, i].tolist(), wheels[:, i].copy(), batch.outputs.buffer[:, i].copy(),
+                 batch._cars[:, i].tolist(), batch.wear_rate[i].copy(), batch.tyre_life_km()[i],
+                 np.asarray(batch.terms[i].tolist(), dtype=object), bool(batch.success[i]))
+    info["reward_terms"] = {k: float(v) for k, v in info["reward_terms"].items()}
+    return info
+
+
+def vector_info(batch: CarBatch) -> dict[str, Any]:
+    """Gymnasium's vector convention: each key an array over cars plus a ``_key`` mask."""
+    scalars, wheels = batch.state.buffers
+    info = _info(scalars.copy(), np.moveaxis(wheels, 0, 0).copy(), batch.outputs.buffer.copy(),
+                 batch._cars.copy(), batch.wear_rate.copy(), batch.tyre_life_km(),
+                 batch.terms.copy(), batch.success.copy())
+    mask = np.ones(batch.n, dtype=bool)
+    out: dict[str, Any] = {}
+    for key, value in info.items():
+        if isinstance(value, dict):
+            value = {**value, **{f"_{k}": mask for k in value}}
+        out[key] = value
+        out[f"_{key}"] = mask
+    return out

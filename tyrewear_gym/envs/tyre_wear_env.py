@@ -1,0 +1,190 @@
+"""TyreWearEnv: drive a car with four wearing tyres along a road.
+
+## Description
+
+A compact front-wheel-drive car (1529 kg, 205/55 R16 tyres) drives a route. Each tyre is the
+thesis' brush model with Savkoor friction, a lumped thermal model, ideal-gas pressure and
+Archard wear (see ``MODEL.md``), so every slip the driver causes heats and wears the tread. The
+task: reach the end of the route soon, with little wear, without overheating the tyres,
+speeding or leaving the road.
+
+## Action Space
+
+``Box(-1, 1, (2,), float32)``; actions outside are clipped, NaN or inf raise ValueError.
+
+| Num | action_mode="torque" (default) | action_mode="slip" |
+|---|---|---|
+| 0 | drive torque (> 0) or brake torque (< 0), fraction of the maximum | target slip ratio / ``slip_ratio_range`` (0.2): driven wheels when > 0, all wheels braking when < 0 |
+| 1 | front road-wheel angle / ``max_steer`` (0.6 rad), rate limited | target front slip angle / ``slip_angle_range`` (0.15 rad) |
+
+The maximum drive torque is 2800 N m at the wheels, limited further to 90 kW; braking is 7000 N m
+shared 60/40 front/rear, with ABS on by default (``VehicleParams.abs_enabled``).
+
+## Observation Space
+
+``Box(-10, 10, (43,), float32)``: physical quantities scaled to order 1 and clipped to +-10;
+``tyrewear_gym.envs.observation.LAYOUT`` maps names to indices (``LAYOUT.index("speed")``).
+Per-tyre entries are front-left, front-right, rear-left, rear-right.
+
+OBSERVATION_TABLE
+
+## Rewards
+
+Each step's reward is the sum of its terms, each reported in ``info["reward_terms"]``, with
+weights in :class:`~tyrewear_gym.envs.config.RewardWeights`:
+``progress * metres along the route - time * seconds - wear * mm^3 worn (4 tyres)
+- temperature * kelvin-seconds above 343 K - speeding * metres over the limit``, minus
+``off_road`` once when the car leaves the road, plus ``success`` once when it finishes.
+``python benchmarks/reward_balance.py`` prints the terms of a steady cruise: at the default
+weights, careful driving earns a positive return and wear is a sizeable share of progress.
+
+## Starting State
+
+At the start of the route on the centreline, heading along the road, at ``initial_speed``
+(default at rest), tyres at the cold-inflation temperature (295 K, 2.2 bar) unless randomised.
+
+## Episode End
+
+Termination: the car reaches the end of the route (``info["is_success"]``) or leaves the road
+(``|lateral offset| > half_width``). Truncation: the time limit (by default the route at 5 m/s
+on average plus 30 s).
+
+## Arguments
+
+| Argument | Default | Meaning |
+|---|---|---|
+| route | "country" | built-in name, ``Route`` or JSON file path |
+| vehicle, tyre | ``VehicleParams()``, its tyre | car and tyre parameters (dataclass or mapping) |
+| reward | ``RewardWeights()`` | reward weights (dataclass or mapping) |
+| action_mode | "torque" | "torque" or "slip" |
+| control_period | 0.1 | seconds per step |
+| n_substeps | 10 | vehicle substeps per step |
+| time_limit | None | seconds; None derives it from the route |
+| air_temperature | 295.0 | K, a value or a (low, high) range sampled at each reset |
+| initial_speed | 0.0 | m/s |
+| randomisation | ``Randomisation()`` | payload, initial tyre temperature, road friction ranges |
+| laps | 1 | laps of a closed route |
+| render_mode | None | "rgb_array" or "human" |
+
+``reset(options={"route": ..., "air_temperature": ...})`` changes the route or the air
+temperature from that episode on.
+
+    >>> import gymnasium as gym, tyrewear_gym
+    >>> env = gym.make("TyreWear-v0", route="straight")
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.shape
+    (43,)
+
+## Version History
+
+* v0: initial version.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from . import observation as ob
+from ._kwargs import make_config
+from .config import EnvConfig
+from .core import OBS_CLIP, CarBatch
+from .info import single_info
+
+#: Keys ``reset(options=...)`` understands.
+RESET_OPTIONS: tuple[str, ...] = ("route", "air_temperature")
+
+
+def observation_space() -> gym.spaces.Box:
+    return gym.spaces.Box(-OBS_CLIP, OBS_CLIP, (ob.OBS_SIZE,), np.float32)
+
+
+def action_space() -> gym.spaces.Box:
+    return gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+
+
+def apply_reset_options(config: EnvConfig, options: dict[str, Any] | None) -> EnvConfig:
+    """The configuration after ``reset(options=...)``; unknown keys raise ValueError."""
+    if not options:
+        return config
+    unknown = set(options) - set(RESET_OPTIONS)
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: {list(RESET_OPTIONS)}")
+    return config.replace(**{k: options[k] for k in RESET_OPTIONS if k in options})
+
+
+class TyreWearEnv(gym.Env):
+    __doc__ = __doc__.replace("OBSERVATION_TABLE", ob.LAYOUT.markdown_table())
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+
+    def __init__(self, route: Any = "country", render_mode: str | None = None,
+                 **kwargs: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode={render_mode!r}: expected one of "
+                             f"{self.metadata['render_modes']} or None")
+        self.render_mode = render_mode
+        self.config = make_config(route=route, **kwargs)
+        self.metadata = {**self.metadata, "render_fps": round(1 / self.config.control_period)}
+        self.observation_space = observation_space()
+        self.action_space = action_space()
+        self._batch = CarBatch(1, self.config)
+        self._renderer = None
+        self._trail: list[tuple[float, float]] = []
+
+    @property
+    def batch(self) -> CarBatch:
+        """The simulation (a batch of one car), for analysis and controllers."""
+        return self._batch
+
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        new = apply_reset_options(self.config, options)
+        if new is not self.config:
+            self.config = new
+            self._batch = CarBatch(1, new)
+            self._renderer = None
+        self._batch.reset(np.zeros(1, dtype=np.int64), [self.np_random])
+        self._trail = []
+        if self.render_mode == "human":
+            self.render()
+        return self._batch.obs[0].copy(), single_info(self._batch)
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        b = self._batch
+        b.step(np.asarray(action, dtype=np.float64).reshape(1, -1))
+        if self.render_mode == "human":
+            self.render()
+        return (b.obs[0].copy(), float(b.reward[0]), bool(b.terminated[0]),
+                bool(b.truncated[0]), single_info(b))
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode="
+                            "'rgb_array' or 'human' to gymnasium.make")
+            return None
+        from .rendering import CarView, Renderer  # lazy: pygame is an optional extra
+
+        if self._renderer is None:
+            self._renderer = Renderer(self.config.route, self.config.vehicle)
+        st = self._batch.state
+        self._trail.append((float(st.x[0]), float(st.y[0])))
+        view = CarView(
+            x=float(st.x[0]), y=float(st.y[0]), yaw=float(st.yaw[0]), steer=float(st.steer[0]),
+            speed=float(st.vx[0]), tyre_temperature=tuple(st.temperature[0]),
+            wear_mm3=tuple(st.wear[0] * 1e9), time_s=float(self._batch.time[0]),
+            distance_m=float(self._batch.progress[0]), trail=np.array(self._trail[-300:]),
+        )
+        frame = self._renderer.rgb_array(view)
+        if self.render_mode == "human":
+            self._renderer.show(frame)
+            return None
+        return frame
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
