@@ -125,9 +125,9 @@ def cars_view(b):
     return Cars(b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8], b[9], b[10], b[11])
 
 
-# Rows of the (3, n) flags buffer and of the (2, n, 4) per-tyre buffer.
+# Rows of the (3, n) flags buffer and of the (3, n, 4) per-tyre buffer.
 _F_TERMINATED, _F_TRUNCATED, _F_SUCCESS = range(3)
-_R_WEAR_RATE, _R_WEAR_BEFORE = range(2)
+_R_WEAR_RATE, _R_WEAR_BEFORE, _R_LIFE = range(3)
 
 
 @kernel
@@ -147,19 +147,29 @@ def observe_kernel(scalars, wheels, outputs, cars, tyre_rows, route, index, fini
 
 
 @kernel
-def env_step_kernel(scalars, wheels, outputs, cars, flags, tyre_rows, hint, obs, terms, mode,
-                    vehicle, tyre, route, weights, dt, n_substeps, control_period, finish,
-                    time_limit):
+def env_step_kernel(actions, scalars, wheels, outputs, cars, flags, tyre_rows, hint, obs, terms,
+                    mode, action_scale_0, action_scale_1, vehicle, tyre, route, weights, dt,
+                    n_substeps, control_period, finish, time_limit):
     """One environment step of every car: drive, locate on the route, reward, end, observe.
 
-    Takes buffers (:attr:`VehicleState.buffers`, :class:`Cars`, flags, per-tyre rows) and
-    plain tuples of constants: few arguments keep a single car's call cheap.
+    ``actions`` (n, 2) are clipped to [-1, 1] and scaled to the physical controls here. If one
+    is not finite nothing is stepped and the flat index of the first such value is returned
+    (else -1), for the caller to raise on. Takes buffers (:attr:`VehicleState.buffers`,
+    :class:`Cars`, flags, per-tyre rows) and plain tuples of constants: few arguments keep a
+    single car's call cheap.
     """
+    for k in range(actions.size):
+        if not math.isfinite(actions.flat[k]):
+            return k
+    cv = cars_view(cars)
+    for i in range(actions.shape[0]):
+        cv.u0[i] = min(max(actions[i, 0], -1.0), 1.0) * action_scale_0
+        cv.u1[i] = min(max(actions[i, 1], -1.0), 1.0) * action_scale_1
     st = state_view(scalars, wheels)
     out = outputs_view(outputs)
-    cv = cars_view(cars)
     ra = RouteArrays(*route)
     wear_rate, wear_before = tyre_rows[_R_WEAR_RATE], tyre_rows[_R_WEAR_BEFORE]
+    tc = TyreConsts(*tyre)
     n = st.x.shape[0]
     for i in range(n):
         cv.surface[i] = cv.road_factor[i] * sample_scalar(ra, cv.s_local[i])[5]
@@ -186,6 +196,7 @@ def env_step_kernel(scalars, wheels, outputs, cars, flags, tyre_rows, hint, obs,
             dq = st.wear[i, w] - wear_before[i, w]
             worn += dq
             wear_rate[i, w] = dq * MM3_PER_M3 * M_PER_KM / step_distance
+            tyre_rows[_R_LIFE, i, w] = _life_km(st.wear[i, w], dq / step_distance, tc)
             over += max(st.temperature[i, w] - weights[_W_THRESHOLD], 0.0)
         speed_over = max(st.vx[i] - sample_scalar(ra, s)[4], 0.0)
         left_road = abs(off) > ra.half_width
@@ -209,21 +220,15 @@ def env_step_kernel(scalars, wheels, outputs, cars, flags, tyre_rows, hint, obs,
         _write_observation(i, st, out, ra, obs, 1.0 - cv.time[i] / time_limit,
                            cv.progress[i] / finish, off, cv.heading_error[i], s, cv.t_air[i],
                            wear_rate, scratch)
+    return -1
 
 
 @kernel
-def tyre_life_kernel(wear, wear_rate_mm3_per_km, tyre, out_km):
-    """Projected distance to the tread limit, km, per tyre at its current wear rate (inf if
-    the tyre is not wearing)."""
-    tc = TyreConsts(*tyre)
-    for i in range(wear.shape[0]):
-        for w in range(wear.shape[1]):
-            rate = wear_rate_mm3_per_km[i, w] / (MM3_PER_M3 * M_PER_KM)
-            if rate > 0.0:
-                depth = tread_depth_kernel(wear[i, w], tc)
-                out_km[i, w] = projected_life_kernel(depth, rate, tc) / M_PER_KM
-            else:
-                out_km[i, w] = np.inf
+def _life_km(wear, rate, tc):
+    """Projected distance to the tread limit, km, at ``rate`` m^3 per m (inf if not wearing)."""
+    if rate > 0.0:
+        return projected_life_kernel(tread_depth_kernel(wear, tc), rate, tc) / M_PER_KM
+    return np.inf
 
 
 class CarBatch:
@@ -232,7 +237,8 @@ class CarBatch:
     Attributes (views of the buffers the compiled step takes): ``state`` (a
     :class:`~tyrewear_gym.vehicle.VehicleState`), ``outputs``, the fields of :class:`Cars`
     (``time``, ``progress``, ``mass``, ``t_air``, ...), ``terminated``, ``truncated``,
-    ``success``, ``wear_rate`` (mm^3/km, (n, 4)), ``obs`` and ``terms`` (reward terms,
+    ``success``, ``wear_rate`` (mm^3/km, (n, 4)), ``tyre_life_km`` (projected at the current
+    rate, km, inf while not wearing, (n, 4)), ``obs`` and ``terms`` (reward terms,
     columns :data:`REWARD_TERMS`).
     """
 
@@ -247,8 +253,9 @@ class CarBatch:
         self.cars = Cars(*self._cars)
         self._flags = np.zeros((3, n), dtype=bool)
         self.terminated, self.truncated, self.success = self._flags
-        self._tyre_rows = np.zeros((2, n, N_WHEELS))
+        self._tyre_rows = np.zeros((3, n, N_WHEELS))
         self.wear_rate = self._tyre_rows[_R_WEAR_RATE]
+        self.tyre_life_km = self._tyre_rows[_R_LIFE]
         self.hint = np.full(n, -1, dtype=np.int64)
         self.obs = np.zeros((n, ob.OBS_SIZE), dtype=np.float32)
         self.terms = np.zeros((n, len(REWARD_TERMS)))
@@ -302,6 +309,7 @@ class CarBatch:
             getattr(cars, name)[idx] = 0.0
         self.hint[idx] = 0  # the start of the route: a local search finds the car
         self._tyre_rows[:, idx] = 0.0
+        self.tyre_life_km[idx] = np.inf
         self.terms[idx] = 0.0
         self._flags[:, idx] = False
         self.outputs.buffer[:, idx] = 0.0
@@ -311,29 +319,22 @@ class CarBatch:
                        self._route_t, idx, cfg.finish_distance, self.time_limit, self.obs)
 
     def step(self, actions: np.ndarray) -> None:
-        """Advance every car by one control period under ``actions`` (n, 2) in [-1, 1]."""
-        a = np.asarray(actions, dtype=np.float64)
+        """Advance every car by one control period under ``actions`` (n, 2) in [-1, 1]
+        (clipped); a NaN or inf action raises ValueError and steps nothing."""
+        a = actions if isinstance(actions, np.ndarray) and actions.dtype == np.float64 \
+            else np.asarray(actions, dtype=np.float64)
         if a.shape != (self.n, 2):
             if a.size != 2 * self.n:
                 raise ValueError(f"actions of shape {np.shape(actions)}: expected ({self.n}, 2)")
             a = a.reshape(self.n, 2)
-        if not np.isfinite(a).all():
-            raise ValueError(f"actions must be finite, got {a[~np.isfinite(a)][0]!r}")
-        u0, u1 = self.cars.u0, self.cars.u1
-        np.clip(a[:, 0], -1.0, 1.0, out=u0)
-        np.clip(a[:, 1], -1.0, 1.0, out=u1)
-        u0 *= self._action_scale[0]
-        u1 *= self._action_scale[1]
         scalars, wheels = self.state.buffers
         cfg = self.config
-        env_step_kernel(scalars, wheels, self.outputs.buffer, self._cars, self._flags,
-                        self._tyre_rows, self.hint, self.obs, self.terms, self._mode,
-                        self._vehicle_t, self._tyre_t, self._route_t, self._weights_t, self._dt,
-                        cfg.n_substeps, cfg.control_period, cfg.finish_distance,
-                        self.time_limit)
-
-    def tyre_life_km(self) -> np.ndarray:
-        """Projected tyre life at the current wear rates, km, (n, 4); inf where not wearing."""
-        out = np.empty((self.n, N_WHEELS))
-        tyre_life_kernel(self.state.wear, self.wear_rate, self._tyre_t, out)
-        return out
+        bad = env_step_kernel(a, scalars, wheels, self.outputs.buffer, self._cars, self._flags,
+                              self._tyre_rows, self.hint, self.obs, self.terms, self._mode,
+                              self._action_scale[0], self._action_scale[1], self._vehicle_t,
+                              self._tyre_t, self._route_t, self._weights_t, self._dt,
+                              cfg.n_substeps, cfg.control_period, cfg.finish_distance,
+                              self.time_limit)
+        if bad >= 0:
+            raise ValueError(f"actions must be finite, got {float(a.flat[bad])!r} for car "
+                             f"{bad // 2}, action {bad % 2}")

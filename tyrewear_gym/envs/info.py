@@ -52,9 +52,9 @@ def single_info(batch: CarBatch, i: int = 0) -> dict[str, Any]:
     """The info of car ``i``, scalars as Python floats."""
     scalars, wheels = batch.state.buffers
     info = _info(scalars[:, i].tolist(), wheels[:, i].copy(), batch.outputs.buffer[:, i].copy(),
-                 batch._cars[:, i].tolist(), batch.wear_rate[i].copy(), batch.tyre_life_km()[i],
-                 np.asarray(batch.terms[i].tolist(), dtype=object), bool(batch.success[i]))
-    info["reward_terms"] = {k: float(v) for k, v in info["reward_terms"].items()}
+                 batch._cars[:, i].tolist(), batch.wear_rate[i].copy(),
+                 batch.tyre_life_km[i].copy(), batch.terms[i], bool(batch.success[i]))
+    info["reward_terms"] = dict(zip(REWARD_TERMS, batch.terms[i].tolist()))
     return info
 
 
@@ -62,7 +62,7 @@ def vector_info(batch: CarBatch) -> dict[str, Any]:
     """Gymnasium's vector convention: each key an array over cars plus a ``_key`` mask."""
     scalars, wheels = batch.state.buffers
     info = _info(scalars.copy(), np.moveaxis(wheels, 0, 0).copy(), batch.outputs.buffer.copy(),
-                 batch._cars.copy(), batch.wear_rate.copy(), batch.tyre_life_km(),
+                 batch._cars.copy(), batch.wear_rate.copy(), batch.tyre_life_km.copy(),
                  batch.terms.copy(), batch.success.copy())
     mask = np.ones(batch.n, dtype=bool)
     out: dict[str, Any] = {}

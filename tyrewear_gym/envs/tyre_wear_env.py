@@ -82,6 +82,7 @@ temperature from that episode on.
 
 from __future__ import annotations
 
+from collections import deque
 from typing import Any
 
 import gymnasium as gym
@@ -90,9 +91,11 @@ import numpy as np
 from . import observation as ob
 from ._kwargs import make_config
 from .config import EnvConfig
-from .core import OBS_CLIP, CarBatch
+from .core import MM3_PER_M3, OBS_CLIP, CarBatch
 from .info import single_info
 
+#: Positions of the car's recent path drawn behind it (30 s at the default control period).
+TRAIL_LENGTH = 300
 #: Keys ``reset(options=...)`` understands.
 RESET_OPTIONS: tuple[str, ...] = ("route", "air_temperature")
 
@@ -132,7 +135,7 @@ class TyreWearEnv(gym.Env):
         self.action_space = action_space()
         self._batch = CarBatch(1, self.config)
         self._renderer = None
-        self._trail: list[tuple[float, float]] = []
+        self._trail: deque[tuple[float, float]] = deque(maxlen=TRAIL_LENGTH)
 
     @property
     def batch(self) -> CarBatch:
@@ -146,16 +149,16 @@ class TyreWearEnv(gym.Env):
         if new is not self.config:
             self.config = new
             self._batch = CarBatch(1, new)
-            self._renderer = None
+            self.close()  # the renderer drew the old route
         self._batch.reset(np.zeros(1, dtype=np.int64), [self.np_random])
-        self._trail = []
+        self._trail.clear()
         if self.render_mode == "human":
             self.render()
         return self._batch.obs[0].copy(), single_info(self._batch)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         b = self._batch
-        b.step(np.asarray(action, dtype=np.float64).reshape(1, -1))
+        b.step(action)
         if self.render_mode == "human":
             self.render()
         return (b.obs[0].copy(), float(b.reward[0]), bool(b.terminated[0]),
@@ -175,8 +178,8 @@ class TyreWearEnv(gym.Env):
         view = CarView(
             x=float(st.x[0]), y=float(st.y[0]), yaw=float(st.yaw[0]), steer=float(st.steer[0]),
             speed=float(st.vx[0]), tyre_temperature=tuple(st.temperature[0]),
-            wear_mm3=tuple(st.wear[0] * 1e9), time_s=float(self._batch.time[0]),
-            distance_m=float(self._batch.progress[0]), trail=np.array(self._trail[-300:]),
+            wear_mm3=tuple(st.wear[0] * MM3_PER_M3), time_s=float(self._batch.time[0]),
+            distance_m=float(self._batch.progress[0]), trail=np.array(self._trail),
         )
         frame = self._renderer.rgb_array(view)
         if self.render_mode == "human":
