@@ -1,5 +1,14 @@
 """TyreWearVectorEnv: many cars stepped as one batched state (no per-car Python loop).
 
+| | Per step, for ``N = num_envs`` cars |
+|---|---|
+| Action Space | ``Box(-1, 1, (N, 2), float32)``: each row as :class:`TyreWearEnv`'s action |
+| Observation Space | ``Box(-10, 10, (N, 43), float32)``: each row as :class:`TyreWearEnv`'s |
+| Reward | ``(N,)``: each car's reward, as :class:`TyreWearEnv`'s |
+| Termination | ``(N,)`` flags per car: finished the route or left the road |
+| Truncation | ``(N,)`` flags per car: its time limit |
+| Info | each :class:`TyreWearEnv` key as an array over cars (per tyre ``(N, 4)``), plus ``_key`` masks |
+
 Car ``i`` of ``reset(seed=s)`` is seeded exactly as a :class:`TyreWearEnv` reset with seed
 ``s + i`` (as Gymnasium's ``SyncVectorEnv`` does), so batched and single environments with the
 same seeds and actions produce the same trajectories. Finished cars are reset on the next step

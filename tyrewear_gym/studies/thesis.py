@@ -27,8 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from tyrewear_gym._jit import kernel
 from tyrewear_gym.physics import P_ATM, TyreParams, kinematics_from_slip, projected_life
-from tyrewear_gym.physics._jit import kernel
 from tyrewear_gym.physics.tyre import N_STEP_OUTPUTS, tyre_step_kernel
 
 from . import _plotting
