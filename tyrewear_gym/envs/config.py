@@ -40,11 +40,11 @@ class RewardWeights:
     """
 
     progress: float = 0.1
-    time: float = 0.5
-    wear: float = 0.5
+    time: float = 1.0
+    wear: float = 0.005
     temperature: float = 0.05
     temperature_threshold: float = 343.0
-    speeding: float = 0.2
+    speeding: float = 0.5
     off_road: float = 100.0
     success: float = 50.0
 

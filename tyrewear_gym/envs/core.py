@@ -250,12 +250,9 @@ class CarBatch:
         self.state = initial_state(n, config.vehicle)
         self.outputs = VehicleOutputs.empty(n)
         self._cars = np.zeros((len(Cars._fields), n))
-        self.cars = Cars(*self._cars)
         self._flags = np.zeros((3, n), dtype=bool)
-        self.terminated, self.truncated, self.success = self._flags
         self._tyre_rows = np.zeros((3, n, N_WHEELS))
-        self.wear_rate = self._tyre_rows[_R_WEAR_RATE]
-        self.tyre_life_km = self._tyre_rows[_R_LIFE]
+        self._make_views()
         self.hint = np.full(n, -1, dtype=np.int64)
         self.obs = np.zeros((n, ob.OBS_SIZE), dtype=np.float32)
         self.terms = np.zeros((n, len(REWARD_TERMS)))
@@ -274,9 +271,26 @@ class CarBatch:
         self.cars.t_air[:] = config.air_temperature[0]
         self.cars.road_factor[:] = 1.0
 
+    def _make_views(self) -> None:
+        """Named views of the buffers the compiled step writes."""
+        self.cars = Cars(*self._cars)
+        self.terminated, self.truncated, self.success = self._flags
+        self.wear_rate = self._tyre_rows[_R_WEAR_RATE]
+        self.tyre_life_km = self._tyre_rows[_R_LIFE]
+
+    _VIEWS = ("cars", "terminated", "truncated", "success", "wear_rate", "tyre_life_km")
+
+    def __getstate__(self) -> dict:
+        # Pickle the buffers only: pickled views would come back as unlinked copies.
+        return {k: v for k, v in self.__dict__.items() if k not in self._VIEWS}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._make_views()
+
     def __getattr__(self, name: str) -> np.ndarray:
         # The per-car fields of Cars read as attributes: batch.time, batch.progress, ...
-        if name in Cars._fields:
+        if name in Cars._fields and "cars" in self.__dict__:
             return getattr(self.__dict__["cars"], name)
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 

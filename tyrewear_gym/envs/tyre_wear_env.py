@@ -137,6 +137,10 @@ class TyreWearEnv(gym.Env):
         self._renderer = None
         self._trail: deque[tuple[float, float]] = deque(maxlen=TRAIL_LENGTH)
 
+    def __getstate__(self) -> dict:
+        # A renderer holds a window and fonts; a copy makes its own on its first render().
+        return {**self.__dict__, "_renderer": None}
+
     @property
     def batch(self) -> CarBatch:
         """The simulation (a batch of one car), for analysis and controllers."""

@@ -64,10 +64,15 @@ _MIN_POWER_SPIN = 1e-3
 
 # Rows of the per-wheel scratch array of a substep: the wheel's row of the implicit system
 # (right-hand side, diagonal, coupling to the body), whether its spin is prescribed and by how
-# much it changes then, the brake's sign, the wheel's forward speed and commanded torques.
-(_QW, _D, _GX, _GY, _GR, _FIXED, _DOMEGA, _SIGN, _VXW, _DRIVE, _BRAKE,
- _SOLVED) = range(12)
-_N_SCRATCH = 12
+# much it changes then, the brake's sign, the wheel's forward speed (at the substep's end once
+# the body is solved), commanded torques, and the wheel's row of d(v_wheel_x)/d(vx, vy, r).
+(_QW, _D, _GX, _GY, _GR, _FIXED, _DOMEGA, _SIGN, _VXW, _DRIVE, _BRAKE, _SOLVED, _AX0, _AX1,
+ _AX2, _LOCKED) = range(16)
+_N_SCRATCH = 16
+#: Most solves of a substep's body once limiters act, and the change in a prescribed wheel
+#: spin below which they stop, rad/s.
+_LIMITER_PASSES = 4
+_SPIN_TOLERANCE = 1e-6
 
 
 @kernel
@@ -154,15 +159,16 @@ def _wheel_increment(w_scr, w, dvx, dvy, dr):
 
 
 @kernel_inline
-def _limit_spin(mode, u0, w, solved, available, c, dt, w_scr):
+def _limit_spin(mode, u0, w, solved, vxw, available, c, dt, w_scr):
     """Wheel spin after the ideal slip controllers (ABS, traction control, slip mode), rad/s.
 
     Each brings the spin to its target slip ratio as far as its actuator allows in one
     substep: ABS can only release the brake, traction control only cut the drive, the slip
-    mode's controller use the whole torque range of that wheel.
+    mode's controller use the whole torque range of that wheel. ``solved`` is the spin the
+    commanded torque alone gives, ``vxw`` the wheel's forward speed at the substep's end.
     """
     re, inertia = c.rolling_radius, c.wheel_inertia
-    vxw, drive, brake = w_scr[_VXW, w], w_scr[_DRIVE, w], w_scr[_BRAKE, w]
+    drive, brake = w_scr[_DRIVE, w], w_scr[_BRAKE, w]
     new = solved
     if mode == TORQUE_MODE:
         if c.abs_enabled != 0.0 and brake > 0.0 and vxw > c.slip_control_min_speed:
@@ -284,32 +290,46 @@ def _substep(st, out, i, mode, u0, u1, mass, t_air, surface, c, tc, dt, lag, las
         w_scr[_D, w] = inertia / dt + kx * re * re
         w_scr[_GX, w], w_scr[_GY, w], w_scr[_GR, w] = -kx * re * ax0, -kx * re * ax1, -kx * re * ax2
         w_scr[_FIXED, w], w_scr[_DOMEGA, w], w_scr[_SIGN, w] = fixed, 0.0, sign
+        w_scr[_LOCKED, w] = fixed
         w_scr[_VXW, w], w_scr[_DRIVE, w], w_scr[_BRAKE, w] = vxw, drive, brake
+        w_scr[_AX0, w], w_scr[_AX1, w], w_scr[_AX2, w] = ax0, ax1, ax2
         if last:
             out.fx[i, w], out.fy[i, w], out.fz[i, w] = fx, fy, load
             out.kappa[i, w] = slip_ratio_kernel(vxw, vcw)
             out.alpha[i, w] = slip_angle_kernel(vxw, vyw)
             out.p_slide[i, w] = res[9]
 
-    # Pass 1: wheels free (but locked ones). Pass 2, only if a limiter or a stopping brake
-    # acts: those wheels get their spin prescribed and the body is solved again with it.
+    # Pass 1: wheels free (but locked ones). Then, while a limiter or a stopping brake acts,
+    # those wheels get their spin prescribed and the body is solved again with it; the targets
+    # follow the wheel's speed at the substep's end, which moves with the body's solution, so
+    # this repeats until the prescribed spins settle (a few passes).
     k = (k00, k01, k02, k11, k12, k22)
     q = (q0, q1, q2)
     dvx, dvy, dr = _solve_body(k, q, w_scr)
-    changed = False
     for w in range(N_WHEELS):
-        omega = st.omega[i, w]
-        solved = omega + _wheel_increment(w_scr, w, dvx, dvy, dr)
-        if w_scr[_SIGN, w] != 0.0 and solved * w_scr[_SIGN, w] < 0.0:
-            new = 0.0  # the brake stopped the wheel within the substep
-        else:
-            new = _limit_spin(mode, u0, w, solved, available, c, dt, w_scr)
-        w_scr[_SOLVED, w] = solved
-        if new != solved:
-            w_scr[_FIXED, w] = 1.0
-            w_scr[_DOMEGA, w] = new - omega
-            changed = True
-    if changed:
+        w_scr[_SOLVED, w] = st.omega[i, w] + _wheel_increment(w_scr, w, dvx, dvy, dr)
+    for _ in range(_LIMITER_PASSES):
+        changed = False
+        for w in range(N_WHEELS):
+            if w_scr[_LOCKED, w] != 0.0:
+                continue
+            omega, solved = st.omega[i, w], w_scr[_SOLVED, w]
+            vxw_end = (w_scr[_VXW, w] + w_scr[_AX0, w] * dvx + w_scr[_AX1, w] * dvy
+                       + w_scr[_AX2, w] * dr)
+            if w_scr[_SIGN, w] != 0.0 and solved * w_scr[_SIGN, w] < 0.0:
+                new = 0.0  # the brake stopped the wheel within the substep
+            else:
+                new = _limit_spin(mode, u0, w, solved, vxw_end, available, c, dt, w_scr)
+            if new != solved:
+                step = new - omega
+                if w_scr[_FIXED, w] == 0.0 or abs(w_scr[_DOMEGA, w] - step) > _SPIN_TOLERANCE:
+                    changed = True
+                w_scr[_FIXED, w], w_scr[_DOMEGA, w] = 1.0, step
+            elif w_scr[_FIXED, w] != 0.0:
+                w_scr[_FIXED, w] = 0.0
+                changed = True
+        if not changed:
+            break
         dvx, dvy, dr = _solve_body(k, q, w_scr)
 
     energy = 0.0
@@ -394,7 +414,8 @@ def step_cars(state: VehicleState, outputs: VehicleOutputs, params: VehicleParam
     n = state.n
 
     def per_car(value: np.ndarray | float) -> np.ndarray:
-        return np.ascontiguousarray(np.broadcast_to(np.asarray(value, dtype=np.float64), (n,)))
+        # Always a fresh, writable, contiguous array: one compiled signature for every call.
+        return np.array(np.broadcast_to(np.asarray(value, dtype=np.float64), (n,)))
 
     scalars, wheels = state.buffers
     step_cars_kernel(scalars, wheels, outputs.buffer, mode, per_car(u0), per_car(u1),

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import functools
 import math
 from enum import IntEnum
 
@@ -238,13 +239,15 @@ def _floats(values: np.ndarray) -> tuple[float, ...]:
     return tuple(float(v) for v in values)
 
 
+@functools.lru_cache(maxsize=64)
 def peak_slip_ratio(tyre: TyreParams, speed: float = PEAK_SLIP_REFERENCE_SPEED) -> float:
     """Magnitude of the slip ratio at which the brush model's braking force peaks.
 
     Found on a fine grid at the reference load and pressure, with the sliding friction taken at
     the slip speed ``speed * |kappa|``. The brush model's driving and braking peaks have the
-    same theoretical slip, so the driving peak is at ``kappa / (1 - kappa)``; the difference is
-    immaterial for a limiter and the braking value is used for both.
+    same theoretical slip, so the driving peak is at ``kappa / (1 - 2 kappa)``; the difference
+    is immaterial for a limiter and the braking value is used for both. Cached: a frozen tyre
+    has one peak.
     """
     kappa = -np.linspace(1e-3, 0.5, 2000)
     sigma_x = kappa / np.abs(1 + kappa)

@@ -54,6 +54,15 @@ class VehicleState(NamedTuple):
         """``n`` cars, all zeros, as views of two fresh buffers."""
         return cls(*np.zeros((len(SCALAR_FIELDS), n)), *np.zeros((len(WHEEL_FIELDS), n, N_WHEELS)))
 
+    @classmethod
+    def from_buffers(cls, scalars: np.ndarray, wheels: np.ndarray) -> VehicleState:
+        """The state whose fields are the rows of ``scalars`` (10, n) and ``wheels`` (5, n, 4)."""
+        return cls(*scalars, *wheels)
+
+    def __reduce__(self) -> tuple:
+        # Pickle the two buffers, not fifteen separate copies that would lose their link.
+        return (VehicleState.from_buffers, self.buffers)
+
     @property
     def buffers(self) -> tuple[np.ndarray, np.ndarray]:
         """The ``(10, n)`` and ``(5, n, 4)`` arrays the fields are rows of."""
@@ -100,7 +109,15 @@ class VehicleOutputs(NamedTuple):
 
     @property
     def buffer(self) -> np.ndarray:
+        """The ``(8, n, 4)`` array the fields are rows of."""
         return self.fx.base
+
+    @classmethod
+    def from_buffer(cls, buffer: np.ndarray) -> VehicleOutputs:
+        return cls(*buffer)
+
+    def __reduce__(self) -> tuple:
+        return (VehicleOutputs.from_buffer, (self.buffer,))
 
 
 @kernel
