@@ -396,11 +396,12 @@ def test_record_video(tmp_path):
     from gymnasium.wrappers import RecordVideo
 
     env = gym.make(tyrewear_gym.ENV_ID, route="straight", render_mode="rgb_array", time_limit=1.0)
-    env = RecordVideo(env, str(tmp_path), episode_trigger=lambda e: True, disable_logger=True)
+    videos = tmp_path / "videos"
+    env = RecordVideo(env, str(videos), episode_trigger=lambda e: True, disable_logger=True)
     env.reset(seed=0)
     done = False
     while not done:
         _, _, terminated, truncated, _ = env.step(np.array([0.3, 0.0], np.float32))
         done = terminated or truncated
     env.close()
-    assert list(tmp_path.glob("*.mp4"))
+    assert list(videos.glob("*.mp4"))
