@@ -73,3 +73,11 @@ def test_profile_sets_the_speed():
 def test_profile_rejects_bad_profiles():
     with pytest.raises(ValueError, match="increasing"):
         ProfileController(distance_m=[0.0, 0.0], speed_mps=[1.0, 1.0])
+
+
+def test_profile_without_bend_caps_follows_the_profile():
+    length = get_route("oval").length
+    agent = ProfileController(distance_m=[0.0, length], speed_mps=[12.0, 12.0],
+                              finish_distance=length, respect_bends=False)
+    info, _ = _drive(agent, "oval")
+    assert info["is_success"]

@@ -31,12 +31,12 @@ def make_config(route: Any = "country", vehicle: Any = None, tyre: Any = None,
     tyre_p = _dataclass(TyreParams, tyre, "tyre")
     if tyre_p is not None:
         vehicle_p = vehicle_p.replace(tyre=tyre_p)
-    known = {f.name for f in dataclasses.fields(EnvConfig)} - {
-        "route", "vehicle", "reward", "randomisation"}
+    named = {"route", "vehicle", "tyre", "reward", "randomisation"}
+    known = {f.name for f in dataclasses.fields(EnvConfig)} - named
     unknown = set(options) - known
     if unknown:
         raise TypeError(f"unknown keyword argument(s) {sorted(unknown)}; known: "
-                        f"{sorted(known | {'route', 'vehicle', 'tyre', 'reward', 'randomisation'})}")
+                        f"{sorted(known | named)}")
     return EnvConfig(
         route=route, vehicle=vehicle_p,
         reward=_dataclass(RewardWeights, reward, "reward") or RewardWeights(),

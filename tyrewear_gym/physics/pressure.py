@@ -18,7 +18,8 @@ from .params import TyreParams
 
 @kernel
 def gauge_pressure_kernel(temperature: float, p_cold: float, t_cold: float) -> float:
-    """Gauge pressure, Pa, at ``temperature`` (K) of a tyre set to ``p_cold`` gauge at ``t_cold``."""
+    """Gauge pressure, Pa, at ``temperature`` (K) of a tyre set to ``p_cold`` gauge (Pa) at
+    ``t_cold`` (K)."""
     return (p_cold + P_ATM) * temperature / t_cold - P_ATM
 
 
