@@ -4,8 +4,8 @@
 
 Prints, for random actions on the default route: ``TyreWearEnv`` through ``gymnasium.make``
 (the way users make it, with Gymnasium's checker and order wrappers), ``TyreWearVectorEnv`` at
-1, 64, 1024 and 4096 cars (car-steps per second, on one core), and at 4096 cars with half the
-vehicle substeps, Gymnasium's ``CartPole-v1`` as the baseline, each as a ratio to CartPole, and
+1, 64, 1024 and 4096 cars (car-steps per second, on one core), and at 4096 cars with twice
+the vehicle substeps, Gymnasium's ``CartPole-v1`` as the baseline, each as a ratio to CartPole, and
 the memory per car of the batched state.
 """
 
@@ -28,8 +28,8 @@ from tyrewear_gym.envs import TyreWearVectorEnv  # noqa: E402
 VECTOR_SIZES = (1, 64, 1024, 4096)
 #: Car-steps of each vector-env measurement (at least a few steps of the batch).
 VECTOR_CAR_STEPS = 200_000
-#: The substeps of the comparison row (the default is EnvConfig.n_substeps = 10).
-FEWER_SUBSTEPS = 5
+#: The substeps of the comparison row (the default, EnvConfig.n_substeps, is 5).
+MORE_SUBSTEPS = 10
 
 
 def single_env_rate(env_id: str, steps: int, seed: int = 0, **kwargs: object) -> float:
@@ -89,10 +89,10 @@ def main() -> None:
         rate, per_car = vector_env_rate(n, args.route)
         memory[n] = per_car
         rows.append((f"TyreWearVectorEnv x {n}", rate, "car-steps/s"))
-    # The vehicle's substeps set the cost of a car-step; half of them, for comparison.
+    # The vehicle's substeps set the cost of a car-step; twice as many, for comparison.
     n = VECTOR_SIZES[-1]
-    rows.append((f"  x {n}, n_substeps={FEWER_SUBSTEPS}",
-                 vector_env_rate(n, args.route, n_substeps=FEWER_SUBSTEPS)[0], "car-steps/s"))
+    rows.append((f"  x {n}, n_substeps={MORE_SUBSTEPS}",
+                 vector_env_rate(n, args.route, n_substeps=MORE_SUBSTEPS)[0], "car-steps/s"))
     print(f"{'environment':<28} {'rate':>12}  {'unit':<12} {'ratio to CartPole':>18}")
     for name, rate, unit in rows:
         print(f"{name:<28} {rate:>12,.0f}  {unit:<12} {rate / cartpole:>18.3f}")

@@ -9,6 +9,7 @@ from enum import Enum
 from ..physics import TyreParams
 from ..road import Route, resolve_route
 from ..vehicle import VehicleParams
+from ..vehicle.dynamics import DEFAULT_SUBSTEPS
 
 
 class ActionMode(str, Enum):
@@ -111,7 +112,7 @@ class EnvConfig:
     reward: :class:`RewardWeights`.
     action_mode: :class:`ActionMode` or its value (``"torque"``, ``"slip"``).
     control_period: seconds per environment step (0.1).
-    n_substeps: vehicle substeps per step (10: 10 ms, see :mod:`tyrewear_gym.vehicle.dynamics`).
+    n_substeps: vehicle substeps per step (5: 20 ms, see :mod:`tyrewear_gym.vehicle.dynamics`).
     time_limit: seconds before truncation; ``None``: the route at an average of
         ``min_average_speed`` plus ``time_margin``.
     min_average_speed: m/s, for the default time limit (5). time_margin: s (30).
@@ -127,7 +128,7 @@ class EnvConfig:
     reward: RewardWeights = dataclasses.field(default_factory=RewardWeights)
     action_mode: ActionMode | str = ActionMode.TORQUE
     control_period: float = 0.1
-    n_substeps: int = 10
+    n_substeps: int = DEFAULT_SUBSTEPS
     time_limit: float | None = None
     min_average_speed: float = 5.0
     time_margin: float = 30.0

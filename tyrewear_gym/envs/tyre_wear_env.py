@@ -58,7 +58,7 @@ on average plus 30 s).
 | reward | ``RewardWeights()`` | reward weights (dataclass or mapping) |
 | action_mode | "torque" | "torque" or "slip" |
 | control_period | 0.1 | seconds per step |
-| n_substeps | 10 | vehicle substeps per step |
+| n_substeps | 5 | vehicle substeps per step |
 | time_limit | None | seconds; None derives it from the route |
 | air_temperature | 295.0 | K, a value or a (low, high) range sampled at each reset |
 | initial_speed | 0.0 | m/s |

@@ -40,15 +40,16 @@ def brush_kernel(sigma_x: float, sigma_y: float, fz: float, mu_s: float, mu_k: f
     """
     if fz <= 0.0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    a = contact_half_length_kernel(fz, a0, fz0)
-    tx = 2.0 * cx * a * a * sigma_x
-    ty = 2.0 * cy * a * a * sigma_y
+    # Slip stiffnesses C = 2 c a^2 with a^2 = a0^2 Fz / Fz0 (the contact half-length's law).
+    two_a_sq = 2.0 * a0 * a0 * (fz / fz0)
+    tx = two_a_sq * cx * sigma_x
+    ty = two_a_sq * cy * sigma_y
     # psi = |C sigma| / (3 mu_s Fz) with C = 2 c a0^2 Fz / Fz0: the load cancels, so psi is
     # exactly load independent and tx^2 cannot underflow to psi = 0 at a vanishing load.
     kx, ky = cx * sigma_x, cy * sigma_y
     psi = math.sqrt(kx * kx + ky * ky) * (2.0 * a0 * a0 / (3.0 * mu_s * fz0))
     if psi < 1.0:
-        adhesion = (1.0 - psi) ** 2
+        adhesion = (1.0 - psi) * (1.0 - psi)
         fx_adh, fy_adh = tx * adhesion, ty * adhesion
         fz_slide = fz * psi * psi * (3.0 - 2.0 * psi)
     else:

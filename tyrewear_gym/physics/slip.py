@@ -34,8 +34,8 @@ def slip_angle_kernel(vx: float, vy: float) -> float:
 @kernel
 def theoretical_slip_velocity_kernel(vx: float, vy: float, vc: float) -> tuple[float, float]:
     """Theoretical slip ``sigma = (vc - vx, -vy) / max(|vc|, v_eps)`` (Pacejka 2012, sec. 3.2)."""
-    d = max(abs(vc), V_EPS)
-    return (vc - vx) / d, -vy / d
+    inv_d = 1.0 / max(abs(vc), V_EPS)
+    return (vc - vx) * inv_d, -vy * inv_d
 
 
 @kernel

@@ -37,7 +37,6 @@ import math
 import numpy as np
 
 from .._jit import kernel, kernel_inline
-from ..physics.brush import contact_half_length_kernel
 from ..physics.constants import V_EPS, G
 from ..physics.params import TyreConsts
 from ..physics.slip import slip_angle_kernel, slip_ratio_kernel
@@ -52,6 +51,10 @@ TORQUE_MODE = 0
 #: wheels when < 0), ``u1`` a target slip angle of the front axle, rad.
 SLIP_MODE = 1
 
+#: Substeps of a 0.1 s control step by default (20 ms each). ``benchmarks/vehicle_convergence.py``
+#: prints what they cost in accuracy against a converged reference, and the throughput benchmark
+#: what more of them cost in speed.
+DEFAULT_SUBSTEPS = 5
 #: Slip velocity below which the secant damping is replaced by its small-slip limit, m/s.
 _SECANT_MIN_SLIP = 1e-9
 #: Finite-difference step of the tangent damping, as a fraction of the slip denominator.
@@ -67,8 +70,8 @@ _MIN_POWER_SPIN = 1e-3
 # much it changes then, the brake's sign, the wheel's forward speed (at the substep's end once
 # the body is solved), commanded torques, and the wheel's row of d(v_wheel_x)/d(vx, vy, r).
 (_QW, _D, _GX, _GY, _GR, _FIXED, _DOMEGA, _SIGN, _VXW, _DRIVE, _BRAKE, _SOLVED, _AX0, _AX1,
- _AX2, _LOCKED) = range(16)
-_N_SCRATCH = 16
+ _AX2, _LOCKED, _INV_D) = range(17)
+_N_SCRATCH = 17
 #: Most solves of a substep's body once limiters act, and the change in a prescribed wheel
 #: spin below which they stop, rad/s.
 _LIMITER_PASSES = 4
@@ -103,13 +106,13 @@ def _solve3(s00, s01, s02, s11, s12, s22, b0, b1, b2):
     c00 = s11 * s22 - s12 * s12
     c01 = s02 * s12 - s01 * s22
     c02 = s01 * s12 - s02 * s11
-    det = s00 * c00 + s01 * c01 + s02 * c02
+    inv_det = 1.0 / (s00 * c00 + s01 * c01 + s02 * c02)
     c11 = s00 * s22 - s02 * s02
     c12 = s01 * s02 - s00 * s12
     c22 = s00 * s11 - s01 * s01
-    return ((c00 * b0 + c01 * b1 + c02 * b2) / det,
-            (c01 * b0 + c11 * b1 + c12 * b2) / det,
-            (c02 * b0 + c12 * b1 + c22 * b2) / det)
+    return ((c00 * b0 + c01 * b1 + c02 * b2) * inv_det,
+            (c01 * b0 + c11 * b1 + c12 * b2) * inv_det,
+            (c02 * b0 + c12 * b1 + c22 * b2) * inv_det)
 
 
 @kernel_inline
@@ -135,17 +138,18 @@ def _solve_body(k, q, w_scr):
             q1 -= gy * dw
             q2 -= gr * dw
         else:
-            d = w_scr[_D, w]
+            inv_d = w_scr[_INV_D, w]
+            hx, hy, hr = gx * inv_d, gy * inv_d, gr * inv_d
             qw = w_scr[_QW, w]
-            k00 -= gx * gx / d
-            k01 -= gx * gy / d
-            k02 -= gx * gr / d
-            k11 -= gy * gy / d
-            k12 -= gy * gr / d
-            k22 -= gr * gr / d
-            q0 -= gx * qw / d
-            q1 -= gy * qw / d
-            q2 -= gr * qw / d
+            k00 -= gx * hx
+            k01 -= gx * hy
+            k02 -= gx * hr
+            k11 -= gy * hy
+            k12 -= gy * hr
+            k22 -= gr * hr
+            q0 -= hx * qw
+            q1 -= hy * qw
+            q2 -= hr * qw
     return _solve3(k00, k01, k02, k11, k12, k22, q0, q1, q2)
 
 
@@ -155,7 +159,7 @@ def _wheel_increment(w_scr, w, dvx, dvy, dr):
     if w_scr[_FIXED, w] != 0.0:
         return w_scr[_DOMEGA, w]
     return (w_scr[_QW, w] - w_scr[_GX, w] * dvx - w_scr[_GY, w] * dvy
-            - w_scr[_GR, w] * dr) / w_scr[_D, w]
+            - w_scr[_GR, w] * dr) * w_scr[_INV_D, w]
 
 
 @kernel_inline
@@ -244,15 +248,17 @@ def _substep(st, out, i, mode, u0, u1, mass, t_air, surface, c, tc, dt, lag, las
         # peak, longitudinally the tangent dFx/dvc clipped at 0, so that a wheel past its peak
         # locks or spins up as fast as it physically does instead of being held back by the
         # secant's damping.
-        a = contact_half_length_kernel(load, tc.a0, tc.fz0)
         denom = max(abs(vcw), V_EPS)
+        # The small-slip limit C / |vc|, C = 2 c a^2, a^2 = a0^2 Fz / Fz0 (MODEL.md section 2).
+        small_slip = 2.0 * tc.a0 * tc.a0 * (load / tc.fz0) / denom
         slip_x = vcw - vxw
-        kx = fx / slip_x if abs(slip_x) > _SECANT_MIN_SLIP else 2.0 * tc.cx * a * a / denom
-        ky = fy / -vyw if abs(vyw) > _SECANT_MIN_SLIP else 2.0 * tc.cy * a * a / denom
+        kx = fx / slip_x if abs(slip_x) > _SECANT_MIN_SLIP else tc.cx * small_slip
+        ky = fy / -vyw if abs(vyw) > _SECANT_MIN_SLIP else tc.cy * small_slip
         kx, ky = max(kx, 0.0), max(ky, 0.0)
         slip_rate = re * (wheel_torque_estimate(drive_total, brake_total, w, st.omega[i, w], c)
                           - re * fx) / inertia
-        if res[8] >= _TANGENT_PSI and abs(slip_x) > abs(slip_rate) * dt:
+        heading_for_zero = slip_x * slip_rate < 0.0 and abs(slip_x) <= abs(slip_rate) * dt
+        if res[8] >= _TANGENT_PSI and not heading_for_zero:
             h = _TANGENT_STEP * denom
             fx_h = tyre_force_kernel(vxw, vyw, vcw + h, load, pressure, surface, tc)[0]
             kx = max((fx_h - fx) / h, 0.0)
@@ -288,6 +294,7 @@ def _substep(st, out, i, mode, u0, u1, mass, t_air, surface, c, tc, dt, lag, las
                 sign = math.copysign(1.0, st.omega[i, w])
         w_scr[_QW, w] = t_net - brake * sign
         w_scr[_D, w] = inertia / dt + kx * re * re
+        w_scr[_INV_D, w] = 1.0 / w_scr[_D, w]
         w_scr[_GX, w], w_scr[_GY, w], w_scr[_GR, w] = -kx * re * ax0, -kx * re * ax1, -kx * re * ax2
         w_scr[_FIXED, w], w_scr[_DOMEGA, w], w_scr[_SIGN, w] = fixed, 0.0, sign
         w_scr[_LOCKED, w] = fixed
@@ -395,7 +402,7 @@ def step_cars(state: VehicleState, outputs: VehicleOutputs, params: VehicleParam
               u0: np.ndarray, u1: np.ndarray, *, mode: int = TORQUE_MODE,
               mass: np.ndarray | float | None = None, t_air: np.ndarray | float = 295.0,
               surface: np.ndarray | float = 1.0, duration: float = 0.1,
-              n_substeps: int = 10) -> None:
+              n_substeps: int = DEFAULT_SUBSTEPS) -> None:
     """Advance ``state`` by ``duration`` seconds in ``n_substeps`` equal substeps, in place.
 
     Args:
