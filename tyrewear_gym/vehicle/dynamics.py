@@ -37,10 +37,11 @@ import math
 import numpy as np
 
 from .._jit import kernel, kernel_inline
+from ..physics.brush import brush_kernel
 from ..physics.constants import V_EPS, G
 from ..physics.params import TyreConsts
-from ..physics.slip import slip_angle_kernel, slip_ratio_kernel
-from ..physics.tyre import tyre_force_kernel, tyre_step_kernel
+from ..physics.slip import slip_angle_kernel, slip_ratio_kernel, theoretical_slip_velocity_kernel
+from ..physics.tyre import tyre_step_kernel
 from .params import N_WHEELS, VehicleConsts, VehicleParams
 from .state import VehicleOutputs, VehicleState, outputs_view, state_view
 
@@ -234,7 +235,6 @@ def _substep(st, out, i, mode, u0, u1, mass, t_air, surface, c, tc, dt, lag, las
         vxw, vyw = cd * vxb + sd * vyb, -sd * vxb + cd * vyb
         vcw = re * st.omega[i, w]
         load = max(fz[w], 0.0)
-        pressure = st.pressure[i, w]  # at the substep's start, where the forces are taken
         res = tyre_step_kernel(st.temperature[i, w], st.wear[i, w], st.sliding_work[i, w],
                                vxw, vyw, vcw, load, t_air, surface, dt, tc)
         st.temperature[i, w], st.pressure[i, w] = res[0], res[1]
@@ -258,9 +258,19 @@ def _substep(st, out, i, mode, u0, u1, mass, t_air, surface, c, tc, dt, lag, las
         slip_rate = re * (wheel_torque_estimate(drive_total, brake_total, w, st.omega[i, w], c)
                           - re * fx) / inertia
         heading_for_zero = slip_x * slip_rate < 0.0 and abs(slip_x) <= abs(slip_rate) * dt
-        if res[8] >= _TANGENT_PSI and not heading_for_zero:
+        if res[8] >= 1.0 and not heading_for_zero:
+            # Full sliding: Fx = mu_k Fz (vc - vx) / Vs, whose slope in vc is
+            # mu_k Fz vy^2 / Vs^3 plus a friction-falls-with-speed term that is <= 0 and left
+            # out (the clip at 0 would mostly remove it anyway; leaving it out damps a little).
+            vs = res[12]
+            kx = res[7] * load * vyw * vyw / (vs * vs * vs) if vs > 0.0 else 0.0
+        elif res[8] >= _TANGENT_PSI and not heading_for_zero:
+            # Near the peak: a finite difference of the brush force at the same friction
+            # (the friction's fall with slip speed only lowers the slope; left out as above).
             h = _TANGENT_STEP * denom
-            fx_h = tyre_force_kernel(vxw, vyw, vcw + h, load, pressure, surface, tc)[0]
+            sx_h, sy_h = theoretical_slip_velocity_kernel(vxw, vyw, vcw + h)
+            fx_h = brush_kernel(sx_h, sy_h, load, surface * tc.mu0, res[7], tc.a0, tc.fz0,
+                                tc.cx, tc.cy)[0]
             kx = max((fx_h - fx) / h, 0.0)
 
         # Wheel-frame unit directions as rows of d(v_wheel)/d(vx, vy, r).
