@@ -1,6 +1,11 @@
 #!/usr/bin/env bash
-# The main job, in the project's virtual environment (made on first use): the thesis'
-# Chapter 7 study, written to results/chapter7/.
+# The main job, in the project's virtual environment (made on first use): train a small PPO
+# agent with the defaults (a few minutes on 2 cores), then evaluate it against the hand-written
+# controllers on the same seeded episodes and print the table (results/quickstart/).
 source "$(dirname "$0")/scripts/venv.sh"
 cd "$ROOT"
-"$PY" -m tyrewear_gym.studies.thesis --out results/chapter7 "$@"
+"$PY" train.py --algo ppo --timesteps 200000 --seed 0 --out runs/quickstart --force \
+    --no-progress-bar "$@"
+"$PY" evaluate.py --agents cruise eco runs/quickstart/best_model.zip --route country \
+    --episodes 5 --seed 123 --out results/quickstart --env-kwargs "air_temperature=[285, 305]" \
+    "randomisation={payload: [0, 300]}"

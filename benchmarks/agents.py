@@ -4,7 +4,7 @@
 
 Trains each algorithm on the default route (country) with the defaults of ``train.py``
 (hyperparameters from ``agents/hyperparams``; the whole budget fits 30 minutes on 2 cores),
-then evaluates the trained agents (each run's best model) with CruiseController and
+then evaluates the trained agents (each run's final and best model) with CruiseController and
 EcoController on held-out seeds with evaluate.py's code, prints the Markdown table and checks:
 
 * every trained agent finishes the route in >= 90 % of the episodes;
@@ -65,11 +65,17 @@ def main() -> int:
         timings[algo] = time.perf_counter() - start
         print(f"trained {algo} in {timings[algo] / 60:.1f} min", flush=True)
 
-    agents = {"cruise": make_agent("cruise", 0.0), "eco": make_agent("eco", 0.0)}
+    agents = {"cruise": make_agent("cruise"), "eco": make_agent("eco")}
+    # Each run's final model, and the best one the evaluation callback kept (judged on four
+    # episodes of the training's fixed car, so a noisy pick): both are trained agents.
+    trained = []
     for algo in args.algos:
         run = args.out / algo
-        best = run / BEST_MODEL_FILE
-        agents[algo] = load_trained_agent(best if best.is_file() else run / MODEL_FILE)
+        agents[algo] = load_trained_agent(run / MODEL_FILE)
+        trained.append(algo)
+        if (run / BEST_MODEL_FILE).is_file():
+            agents[f"{algo}_best"] = load_trained_agent(run / BEST_MODEL_FILE)
+            trained.append(f"{algo}_best")
     results = evaluate_agents(agents, route=route, episodes=args.episodes, seed=args.seed,
                               env_kwargs=EVAL_ENV_KWARGS)
     rows, files = write_outputs(results, args.out / "evaluation")
@@ -80,13 +86,13 @@ def main() -> int:
         print("\ntraining time: " + ", ".join(f"{a} {t / 60:.1f} min" for a, t in timings.items()))
 
     cruise = by_name["cruise"]
-    finish_ok = all(by_name[a].mean["success_rate"] >= MIN_SUCCESS for a in args.algos)
-    better = [a for a in args.algos
+    finish_ok = all(by_name[a].mean["success_rate"] >= MIN_SUCCESS for a in trained)
+    better = [a for a in trained
               if by_name[a].mean["wear_per_km"] < cruise.mean["wear_per_km"]
               and by_name[a].mean["mean_speed"] >= cruise.mean["mean_speed"]]
     print(f"\n[{'PASS' if finish_ok else 'FAIL'}] every trained agent finishes in >= "
           f"{MIN_SUCCESS:.0%} of episodes: " + ", ".join(
-              f"{a} {by_name[a].mean['success_rate']:.0%}" for a in args.algos))
+              f"{a} {by_name[a].mean['success_rate']:.0%}" for a in trained))
     print(f"[{'PASS' if better else 'FAIL'}] less wear per km than cruise "
           f"({cruise.mean['wear_per_km']:.0f} mm^3/km) at >= its mean speed "
           f"({cruise.mean['mean_speed']:.2f} m/s): {', '.join(better) or 'none'}")

@@ -1,70 +1,61 @@
-"""The reward's terms at a steady cruise: how wear weighs against progress at the defaults.
+"""The reward's terms for the default cruise: how wear weighs against progress at the defaults.
 
-    python benchmarks/reward_balance.py [--speed-kmh 80] [--route straight]
+    python benchmarks/reward_balance.py [--route country] [--agent cruise] [--seed 0]
 
-Drives ``TyreWear-v0`` from ``initial_speed`` at a constant speed with a plain proportional
-speed loop and a lane-keeping loop, and prints each reward term per kilometre, the wear per
-km of the four tyres, and the ratio of the wear term to the progress term. This is the source
-of the figures quoted in the environment's docstring and the README.
+Drives one episode of ``TyreWear-v0`` with a hand-written controller (``CruiseController`` by
+default, ``eco`` for the careful driver) and prints each reward term per kilometre, the wear
+per km of the four tyres, the ratio of the wear term to the progress term, and the return.
+This is the source of the figures quoted in the environment's docstring and the README.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
-import numpy as np
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run from a checkout
 
-from tyrewear_gym.envs import LAYOUT, REWARD_TERMS, TyreWearEnv
-from tyrewear_gym.envs.observation import ENTRIES
+import numpy as np  # noqa: E402
 
-#: Gains of the driver: throttle per m/s of speed error, steering per m of offset and per rad
-#: of heading error (fractions of the actuators' ranges).
-SPEED_GAIN = 0.5
-OFFSET_GAIN = 0.3
-HEADING_GAIN = 1.0
+from agents.evaluation import make_agent  # noqa: E402
+from tyrewear_gym.envs import REWARD_TERMS, TyreWearEnv  # noqa: E402
 
 
-def _unscale(obs: np.ndarray, name: str) -> float:
-    entry = next(e for e in ENTRIES if e.name == name)
-    return float(obs[LAYOUT.index(name)]) * entry.scale + entry.offset
-
-
-def cruise_terms(speed: float, route: str = "straight") -> dict[str, float]:
-    """Reward terms per km, wear per km (mm^3, four tyres) of a steady cruise at ``speed``
-    (m/s), and whether it finished the route."""
-    env = TyreWearEnv(route=route, initial_speed=speed)
-    obs, info = env.reset(seed=0)
+def episode_terms(route: str, agent: str, seed: int) -> dict[str, float]:
+    """Reward terms per km, wear per km (mm^3, four tyres), return, and whether it finished."""
+    env = TyreWearEnv(route=route)
+    driver = make_agent(agent)
+    obs, info = env.reset(seed=seed)
     totals = dict.fromkeys(REWARD_TERMS, 0.0)
     done = False
     while not done:
-        throttle = SPEED_GAIN * (speed - _unscale(obs, "speed"))
-        steer = -OFFSET_GAIN * _unscale(obs, "lateral_offset") \
-            - HEADING_GAIN * _unscale(obs, "heading_error")
-        obs, _, term, trunc, info = env.step(np.array([throttle, steer]))
+        action, _ = driver.predict(obs)
+        obs, _, terminated, truncated, info = env.step(action)
         for k, v in info["reward_terms"].items():
             totals[k] += v
-        done = term or trunc
+        done = terminated or truncated
     km = info["distance"] / 1000.0
     out = {k: v / km for k, v in totals.items()}
     out["wear_mm3_per_km"] = float(np.sum(info["wear_mm3"])) / km
+    out["return"] = sum(totals.values())
     out["finished"] = float(info["is_success"])
     return out
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--speed-kmh", type=float, default=80.0)
-    parser.add_argument("--route", default="straight")
+    parser.add_argument("--route", default="country")
+    parser.add_argument("--agent", default="cruise", choices=["cruise", "eco"])
+    parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    terms = cruise_terms(args.speed_kmh / 3.6, args.route)
-    print(f"steady cruise at {args.speed_kmh:g} km/h on {args.route!r} (per km):")
+    t = episode_terms(args.route, args.agent, args.seed)
+    print(f"{args.agent} on {args.route!r}, reward terms per km:")
     for k in REWARD_TERMS:
-        print(f"  {k:<12} {terms[k]:+10.3f}")
-    print(f"  finished the route: {bool(terms['finished'])}")
-    print(f"  wear of the four tyres: {terms['wear_mm3_per_km']:.1f} mm^3/km")
-    print(f"  wear term / progress term: {-terms['wear'] / terms['progress']:.3f}")
-    print(f"  return per km (success bonus excluded): "
-          f"{sum(terms[k] for k in REWARD_TERMS if k != 'success'):+.3f}")
+        print(f"  {k:<12} {t[k]:+10.3f}")
+    print(f"  finished the route: {bool(t['finished'])}; return {t['return']:+.1f}")
+    print(f"  wear of the four tyres: {t['wear_mm3_per_km']:.1f} mm^3/km")
+    print(f"  wear term / progress term: {-t['wear'] / t['progress']:.3f}")
 
 
 if __name__ == "__main__":

@@ -69,6 +69,7 @@ def test_evaluate_writes_table_and_figures(tmp_path, capsys):
     profile.write_text("distance_m,speed_mps\n0,15\n1000,15\n")
     assert evaluate_main(["--agents", "cruise", "eco", "random", "--route", "straight",
                           "--episodes", "2", "--seed", "3", "--out", str(out),
+                          "--env-kwargs", "time_limit=80",  # the random agent's episodes
                           "--profile", str(profile)]) == 0
     printed = capsys.readouterr().out
     assert "| cruise |" in printed

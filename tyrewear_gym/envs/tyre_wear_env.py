@@ -35,8 +35,11 @@ weights in :class:`~tyrewear_gym.envs.config.RewardWeights`:
 ``progress * metres along the route - time * seconds - wear * mm^3 worn (4 tyres)
 - temperature * kelvin-seconds above 343 K - speeding * metres over the limit``, minus
 ``off_road`` once when the car leaves the road, plus ``success`` once when it finishes.
-``python benchmarks/reward_balance.py`` prints the terms of a steady cruise: at the default
-weights, careful driving earns a positive return and wear is a sizeable share of progress.
+``python benchmarks/reward_balance.py`` drives the default cruise (``agents.CruiseController``
+on the default route) and prints the terms per km: at the default weights (progress 0.1/m,
+time 1/s, wear 0.005/mm^3, speeding 0.5/m) it earns a return of about +274 and its wear term
+is 4.8 % of its progress term, at 951 mm^3/km; ``--agent eco`` (the careful driver) wears 240
+mm^3/km. The weights price a second of trip time at 200 mm^3 of tread.
 
 ## Starting State
 

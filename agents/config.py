@@ -1,0 +1,326 @@
+"""Typed configuration of training runs: YAML and command-line text become dataclasses here.
+
+Two sources, as in rl-baselines3-zoo: the algorithm's hyperparameters
+(``agents/hyperparams/<algo>.yml``, key ``TyreWear-v0``) and the run's settings
+(:class:`TrainConfig`: route, budget, seed, output, environment keyword arguments). Everything
+is checked here, before any environment or network is built, so a bad value fails at once.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import re
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch.nn as nn
+import yaml
+from stable_baselines3 import A2C, PPO, SAC, TD3
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+
+import tyrewear_gym
+from tyrewear_gym.envs._kwargs import make_config
+from tyrewear_gym.road import list_routes
+
+from .vec_env import VEC_ENV_KINDS
+from .wrappers import ResidualConfig
+
+#: Algorithms by their command-line name.
+ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3, "a2c": A2C}
+#: Off-policy algorithms keep a replay buffer, saved with each checkpoint.
+OFF_POLICY: frozenset[str] = frozenset({"sac", "td3"})
+#: Directory of the default hyperparameter files.
+HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
+#: Activation functions a hyperparameter file may name (no code is evaluated from YAML).
+ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU,
+                                           "leaky_relu": nn.LeakyReLU, "gelu": nn.GELU}
+#: Keys of a hyperparameter entry that are not arguments of the algorithm.
+_ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "policy_kwargs", "env_wrapper",
+             "noise_type", "noise_std")
+#: rl-zoo's action-noise types (off-policy exploration): name -> SB3 class.
+NOISE_TYPES = {"normal": NormalActionNoise, "ornstein-uhlenbeck": OrnsteinUhlenbeckActionNoise}
+#: The residual wrapper's name in ``env_wrapper`` (rl-baselines3-zoo's dotted-path syntax).
+RESIDUAL_WRAPPER = "agents.wrappers.ResidualWrapper"
+_LINEAR_SCHEDULE = re.compile(r"^lin_([0-9.eE+-]+)$")
+
+
+class ConfigError(ValueError):
+    """A bad configuration value, raised before any training starts."""
+
+
+@dataclasses.dataclass(frozen=True)
+class NormalizeConfig:
+    """VecNormalize settings. norm_obs, norm_reward: running normalisation on/off.
+    clip_obs, clip_reward: clip after normalising, in standard deviations (10)."""
+
+    norm_obs: bool = True
+    norm_reward: bool = True
+    clip_obs: float = 10.0
+    clip_reward: float = 10.0
+
+
+@dataclasses.dataclass(frozen=True)
+class Hyperparams:
+    """One algorithm's hyperparameters for ``TyreWear-v0`` (an rl-baselines3-zoo entry).
+
+    n_envs: parallel cars. n_timesteps: default training budget, env steps (all cars).
+    policy: SB3 policy name ("MlpPolicy"). normalize: :class:`NormalizeConfig` or None.
+    policy_kwargs: the policy's keyword arguments (``activation_fn`` by name).
+    residual: :class:`ResidualConfig` when the policy corrects a controller, else None.
+    noise_type, noise_std: action noise of off-policy algorithms ("normal" or
+        "ornstein-uhlenbeck", std in action units), None for none.
+    algo_kwargs: the remaining keys, passed to the algorithm's constructor.
+    """
+
+    n_envs: int
+    n_timesteps: int
+    policy: str = "MlpPolicy"
+    normalize: NormalizeConfig | None = dataclasses.field(default_factory=NormalizeConfig)
+    policy_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
+    residual: ResidualConfig | None = None
+    noise_type: str | None = None
+    noise_std: float = 0.0
+    algo_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
+
+    def to_yaml_dict(self) -> dict[str, Any]:
+        """The zoo-layout mapping (round-trips through :func:`parse_hyperparams`)."""
+        out: dict[str, Any] = {"n_envs": self.n_envs, "n_timesteps": self.n_timesteps,
+                               "policy": self.policy,
+                               "normalize": (dataclasses.asdict(self.normalize)
+                                             if self.normalize else False)}
+        if self.policy_kwargs:
+            out["policy_kwargs"] = self.policy_kwargs
+        if self.residual:
+            out["env_wrapper"] = [{RESIDUAL_WRAPPER: dataclasses.asdict(self.residual)}]
+        if self.noise_type:
+            out["noise_type"], out["noise_std"] = self.noise_type, self.noise_std
+        out.update(self.algo_kwargs)
+        return out
+
+
+def _schedule(value: Any) -> Any:
+    """rl-zoo's ``lin_<x>`` linear schedule (x at the start, 0 at the end), else the value."""
+    if isinstance(value, str):
+        m = _LINEAR_SCHEDULE.match(value)
+        if not m:
+            raise ConfigError(f"schedule {value!r}: expected a number or 'lin_<number>'")
+        start = float(m.group(1))
+        return _LinearSchedule(start)
+    return value
+
+
+@dataclasses.dataclass(frozen=True)
+class _LinearSchedule:
+    """``start * progress_remaining`` (picklable, unlike a lambda)."""
+
+    start: float
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.start * progress_remaining
+
+
+def parse_hyperparams(algo: str, entry: Mapping[str, Any], source: str = "<hyperparams>"
+                      ) -> Hyperparams:
+    """A :class:`Hyperparams` from one zoo entry; unknown keys name the file and the key."""
+    if algo not in ALGORITHMS:
+        raise ConfigError(f"unknown algorithm {algo!r}; known: {', '.join(ALGORITHMS)}")
+    entry = dict(entry)
+    for key in ("n_envs", "n_timesteps"):
+        if not isinstance(entry.get(key), int) or entry[key] < 1:
+            raise ConfigError(f"{source}: {key}={entry.get(key)!r}: expected an integer >= 1")
+    normalize = entry.get("normalize", True)
+    if normalize is True:
+        norm: NormalizeConfig | None = NormalizeConfig()
+    elif normalize is False or normalize is None:
+        norm = None
+    elif isinstance(normalize, Mapping):
+        try:
+            norm = NormalizeConfig(**normalize)
+        except TypeError as exc:
+            raise ConfigError(f"{source}: normalize: {exc}") from None
+    else:
+        raise ConfigError(f"{source}: normalize={normalize!r}: expected true, false or a mapping")
+    residual = None
+    for wrapper in entry.get("env_wrapper") or []:
+        name, kwargs = (next(iter(wrapper.items())) if isinstance(wrapper, Mapping)
+                        else (wrapper, {}))
+        if name != RESIDUAL_WRAPPER:
+            raise ConfigError(f"{source}: env_wrapper {name!r}: only {RESIDUAL_WRAPPER} "
+                              "is supported")
+        try:
+            residual = ResidualConfig(**(kwargs or {}))
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(f"{source}: {name}: {exc}") from None
+    algo_kwargs = {k: v for k, v in entry.items() if k not in _ZOO_KEYS}
+    accepted = set(inspect.signature(ALGORITHMS[algo].__init__).parameters) - {
+        "self", "policy", "env", "policy_kwargs"}
+    unknown = set(algo_kwargs) - accepted
+    if unknown:
+        raise ConfigError(f"{source}: unknown {algo.upper()} argument(s) {sorted(unknown)}")
+    policy_kwargs = dict(entry.get("policy_kwargs") or {})
+    if "activation_fn" in policy_kwargs and policy_kwargs["activation_fn"] not in ACTIVATIONS:
+        raise ConfigError(f"{source}: activation_fn={policy_kwargs['activation_fn']!r}: "
+                          f"expected one of {list(ACTIVATIONS)}")
+    noise_type = entry.get("noise_type")
+    if noise_type is not None and noise_type not in NOISE_TYPES:
+        raise ConfigError(f"{source}: noise_type={noise_type!r}: expected one of "
+                          f"{list(NOISE_TYPES)}")
+    noise_std = entry.get("noise_std", 0.0)
+    if not isinstance(noise_std, (int, float)) or noise_std < 0:
+        raise ConfigError(f"{source}: noise_std={noise_std!r}: expected a number >= 0")
+    return Hyperparams(n_envs=entry["n_envs"], n_timesteps=entry["n_timesteps"],
+                       policy=str(entry.get("policy", "MlpPolicy")), normalize=norm,
+                       policy_kwargs=policy_kwargs, residual=residual, noise_type=noise_type,
+                       noise_std=float(noise_std), algo_kwargs=algo_kwargs)
+
+
+def load_hyperparams(algo: str, path: str | Path | None = None,
+                     env_id: str = tyrewear_gym.ENV_ID) -> Hyperparams:
+    """The ``env_id`` entry of ``path`` (default ``agents/hyperparams/<algo>.yml``)."""
+    if algo not in ALGORITHMS:
+        raise ConfigError(f"unknown algorithm {algo!r}; known: {', '.join(ALGORITHMS)}")
+    file = Path(path) if path is not None else HYPERPARAMS_DIR / f"{algo}.yml"
+    if not file.is_file():
+        raise ConfigError(f"hyperparameter file {file} does not exist")
+    data = yaml.safe_load(file.read_text()) or {}
+    if env_id not in data:
+        raise ConfigError(f"{file}: no entry {env_id!r}")
+    return parse_hyperparams(algo, data[env_id], source=str(file))
+
+
+def algo_arguments(hp: Hyperparams) -> dict[str, Any]:
+    """Constructor arguments of the algorithm (schedules, tuples and activations resolved)."""
+    kwargs: dict[str, Any] = {}
+    for key, value in hp.algo_kwargs.items():
+        if key in ("learning_rate", "clip_range"):
+            value = _schedule(value)
+        elif key == "train_freq" and isinstance(value, list):
+            value = tuple(value)
+        kwargs[key] = value
+    policy_kwargs = dict(hp.policy_kwargs)
+    if "activation_fn" in policy_kwargs:
+        policy_kwargs["activation_fn"] = ACTIVATIONS[policy_kwargs["activation_fn"]]
+    if policy_kwargs:
+        kwargs["policy_kwargs"] = policy_kwargs
+    if hp.noise_type:
+        n_actions = 2
+        kwargs["action_noise"] = NOISE_TYPES[hp.noise_type](
+            mean=np.zeros(n_actions), sigma=hp.noise_std * np.ones(n_actions))
+    return kwargs
+
+
+# ---------------------------------------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class TrainConfig:
+    """One training run.
+
+    algo: "ppo", "sac", "td3" or "a2c". route: built-in route of the training env ("country").
+    timesteps: budget in env steps, all cars together (None: the hyperparameters').
+    n_envs: parallel cars (None: the hyperparameters'). seed: of the envs and the networks.
+    out: run directory. vec_env: "batched", "dummy" or "subproc". env_kwargs: further
+    ``TyreWear-v0`` keyword arguments (reward weights, initial_speed, ...).
+    checkpoint_freq: env steps between checkpoints (a killed run loses at most this many).
+    eval_freq: env steps between evaluations. eval_episodes: episodes per evaluation.
+    eval_route: route of the evaluation env (None: ``route``). hyperparams_file: YAML file
+    (None: ``agents/hyperparams/<algo>.yml``). hyperparams_overrides: zoo keys replacing the
+    file's. progress_bar: show tqdm's bar. torch_threads: 1 (no faster with 2 on small
+    networks, and it leaves a core to the simulation).
+    """
+
+    algo: str = "ppo"
+    route: str = "country"
+    timesteps: int | None = None
+    n_envs: int | None = None
+    seed: int = 0
+    out: str = "runs/ppo_country"
+    vec_env: str = "batched"
+    env_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
+    checkpoint_freq: int = 50_000
+    eval_freq: int = 50_000
+    eval_episodes: int = 4
+    eval_route: str | None = None
+    hyperparams_file: str | None = None
+    hyperparams_overrides: dict[str, Any] = dataclasses.field(default_factory=dict)
+    progress_bar: bool = True
+    torch_threads: int = 1
+
+    def __post_init__(self) -> None:
+        if self.algo not in ALGORITHMS:
+            raise ConfigError(f"unknown algorithm {self.algo!r}; known: {', '.join(ALGORITHMS)}")
+        for name in ("route", "eval_route"):
+            value = getattr(self, name)
+            if value is not None and value not in list_routes() and not (
+                    str(value).endswith(".json") and Path(value).is_file()):
+                raise ConfigError(f"unknown {name} {value!r}; known: {', '.join(list_routes())}"
+                                  " or a .json route file")
+        if self.vec_env not in VEC_ENV_KINDS:
+            raise ConfigError(f"vec_env={self.vec_env!r}: expected one of {list(VEC_ENV_KINDS)}")
+        for name in ("timesteps", "n_envs"):
+            value = getattr(self, name)
+            if value is not None and (not isinstance(value, int) or value < 1):
+                raise ConfigError(f"{name}={value!r}: expected an integer >= 1")
+        for name in ("checkpoint_freq", "eval_freq", "eval_episodes", "torch_threads"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < 1:
+                raise ConfigError(f"{name}={value!r}: expected an integer >= 1")
+        if "route" in self.env_kwargs:
+            raise ConfigError("env_kwargs: set the route with --route, not route=")
+        try:  # the environment's own validation, now rather than after the networks are built
+            make_config(route=self.route, **self.env_kwargs)
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(f"env_kwargs: {exc}") from None
+
+    def hyperparams(self) -> Hyperparams:
+        """The algorithm's hyperparameters with this run's overrides and n_envs applied."""
+        base = load_hyperparams(self.algo, self.hyperparams_file)
+        if not self.hyperparams_overrides and self.n_envs is None:
+            return base
+        entry = base.to_yaml_dict()
+        for key, value in self.hyperparams_overrides.items():
+            # Mappings (policy_kwargs, normalize) merge key by key; anything else replaces.
+            old = entry.get(key)
+            entry[key] = ({**old, **value} if isinstance(old, Mapping)
+                          and isinstance(value, Mapping) else value)
+        if self.n_envs is not None:
+            entry["n_envs"] = self.n_envs
+        return parse_hyperparams(self.algo, entry, source="hyperparams_overrides")
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], source: str = "<config>") -> TrainConfig:
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(data) - known
+        if unknown:
+            raise ConfigError(f"{source}: unknown key(s) {sorted(unknown)}; known: {sorted(known)}")
+        return cls(**data)
+
+
+def parse_key_values(pairs: Sequence[str], what: str = "--env-kwargs") -> dict[str, Any]:
+    """``["reward={wear: 1.0}", "reward.time=0.3", "initial_speed=10"]`` to a nested dict;
+    each value is read by ``yaml.safe_load`` (numbers, lists, mappings; never code)."""
+    out: dict[str, Any] = {}
+    for pair in pairs:
+        key, sep, text = pair.partition("=")
+        if not sep or not key:
+            raise ConfigError(f"{what} {pair!r}: expected key=value")
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"{what} {pair!r}: value is not valid YAML ({exc})") from None
+        node = out
+        *parents, leaf = key.split(".")
+        for p in parents:
+            node = node.setdefault(p, {})
+            if not isinstance(node, dict):
+                raise ConfigError(f"{what} {pair!r}: {p} is already set to a value")
+        if isinstance(value, dict) and isinstance(node.get(leaf), dict):
+            node[leaf].update(value)
+        else:
+            node[leaf] = value
+    return out

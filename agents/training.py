@@ -1,0 +1,309 @@
+"""Training runs: build the envs, the algorithm and the callbacks; checkpoint; resume.
+
+A run directory holds::
+
+    config.yaml                  everything needed to repeat or resume it (TrainConfig,
+                                 hyperparameters, env kwargs, observation layout, versions)
+    model.zip, vecnormalize.pkl  the final model and its observation statistics
+    best_model.zip, best_model_vecnormalize.pkl   the best evaluation so far
+    checkpoints/                 rl_model_<steps>_steps.zip (+ _vecnormalize, _replay_buffer)
+    tb/                          TensorBoard logs
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import platform
+import re
+import shutil
+import sys
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import gymnasium
+import numpy as np
+import stable_baselines3
+import torch
+import yaml
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import (
+    BaseCallback,
+    CallbackList,
+    CheckpointCallback,
+    EvalCallback,
+)
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+
+import tyrewear_gym
+from tyrewear_gym.envs._kwargs import make_config
+from tyrewear_gym.envs.observation import LAYOUT, OBS_SIZE
+
+from .config import (
+    ALGORITHMS,
+    OFF_POLICY,
+    ConfigError,
+    Hyperparams,
+    TrainConfig,
+    algo_arguments,
+    parse_hyperparams,
+)
+from .vec_env import make_vec_env
+from .wrappers import ResidualVecEnv
+
+CONFIG_FILE = "config.yaml"
+MODEL_FILE = "model.zip"
+VECNORMALIZE_FILE = "vecnormalize.pkl"
+BEST_MODEL_FILE = "best_model.zip"
+BEST_VECNORMALIZE_FILE = "best_model_vecnormalize.pkl"
+CHECKPOINT_DIR = "checkpoints"
+CHECKPOINT_PREFIX = "rl_model"
+#: Seed offset of the evaluation env, so it never replays a training episode's seed.
+EVAL_SEED_OFFSET = 10_000
+_CHECKPOINT = re.compile(rf"^{CHECKPOINT_PREFIX}_(\d+)_steps\.zip$")
+
+
+@dataclasses.dataclass(frozen=True)
+class RunResult:
+    """Where a finished run put its model, and how many steps it trained."""
+
+    run_dir: Path
+    model_path: Path
+    timesteps: int
+
+
+# ---------------------------------------------------------------------------------------------
+# Environments
+# ---------------------------------------------------------------------------------------------
+def make_env(cfg: TrainConfig, hp: Hyperparams, n_envs: int, seed: int,
+             route: str | None = None, training: bool = True) -> VecEnv:
+    """The VecEnv an algorithm sees: cars, residual control (if any), then VecNormalize."""
+    env_kwargs = {**cfg.env_kwargs, "route": route or cfg.route}
+    venv = make_vec_env(n_envs, env_kwargs, kind=cfg.vec_env, seed=seed)
+    if hp.residual is not None:
+        venv = ResidualVecEnv(venv, hp.residual)
+    if hp.normalize is not None:
+        n = hp.normalize
+        gamma = float(hp.algo_kwargs.get("gamma", 0.99))
+        venv = VecNormalize(venv, training=training, norm_obs=n.norm_obs,
+                            norm_reward=n.norm_reward and training, clip_obs=n.clip_obs,
+                            clip_reward=n.clip_reward, gamma=gamma)
+    return venv
+
+
+# ---------------------------------------------------------------------------------------------
+# Callbacks
+# ---------------------------------------------------------------------------------------------
+class TyreMetricsCallback(BaseCallback):
+    """Logs each finished episode's wear per km, mean speed, hottest tyre and success
+    (``tyre/*`` in TensorBoard), averaged over the episodes between two log dumps."""
+
+    def _on_step(self) -> bool:
+        for info in self.locals.get("infos", []):
+            m = info.get("tyre_metrics")
+            if m is None:
+                continue
+            if np.isfinite(m.wear_mm3_per_km):
+                self.logger.record_mean("tyre/wear_mm3_per_km", m.wear_mm3_per_km)
+            self.logger.record_mean("tyre/mean_speed_mps", m.mean_speed)
+            self.logger.record_mean("tyre/max_temperature_K", m.max_temperature)
+            self.logger.record_mean("tyre/success_rate", float(m.success))
+        return True
+
+
+class SaveVecNormalizeCallback(BaseCallback):
+    """On a new best evaluation: saves the training env's VecNormalize statistics beside
+    ``best_model.zip`` (EvalCallback saves only the model)."""
+
+    def __init__(self, path: Path) -> None:
+        super().__init__()
+        self.path = path
+
+    def _on_step(self) -> bool:
+        venv = self.model.get_vec_normalize_env()
+        if venv is not None:
+            venv.save(str(self.path))
+        return True
+
+
+# ---------------------------------------------------------------------------------------------
+# Run directory
+# ---------------------------------------------------------------------------------------------
+def versions() -> dict[str, str]:
+    return {"python": platform.python_version(), "tyrewear_gym": tyrewear_gym.__version__,
+            "stable_baselines3": stable_baselines3.__version__,
+            "gymnasium": gymnasium.__version__, "torch": str(torch.__version__),
+            "numpy": np.__version__}
+
+
+def _resolved_env(cfg: TrainConfig) -> dict[str, Any]:
+    env = make_config(route=cfg.route, **cfg.env_kwargs)
+    return {"reward": dataclasses.asdict(env.reward),
+            "randomisation": dataclasses.asdict(env.randomisation),
+            "episode_time_limit_s": env.episode_time_limit,
+            "finish_distance_m": env.finish_distance, "control_period_s": env.control_period,
+            "initial_speed_mps": env.initial_speed, "action_mode": env.action_mode.value}
+
+
+def write_run_config(run_dir: Path, cfg: TrainConfig, hp: Hyperparams,
+                     argv: list[str] | None) -> Path:
+    """``config.yaml``: the run's full configuration, readable and reloadable."""
+    data = {
+        "train": cfg.to_dict(),
+        "hyperparams": hp.to_yaml_dict(),
+        "env_id": tyrewear_gym.ENV_ID,
+        # The defaults the env kwargs left alone may change between versions: record them.
+        "resolved_env": _resolved_env(cfg),
+        "observation": {"size": OBS_SIZE, "names": LAYOUT.names},
+        "command": argv if argv is not None else sys.argv,
+        "versions": versions(),
+        "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+    }
+    path = run_dir / CONFIG_FILE
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def read_run_config(run_dir: str | Path) -> tuple[TrainConfig, dict[str, Any]]:
+    """The :class:`TrainConfig` of a run directory and the whole YAML mapping."""
+    path = Path(run_dir) / CONFIG_FILE
+    if not path.is_file():
+        raise ConfigError(f"{path} does not exist: not a run directory")
+    data = yaml.safe_load(path.read_text())
+    return TrainConfig.from_dict(data["train"], source=str(path)), data
+
+
+def prepare_run_dir(out: str | Path, force: bool) -> Path:
+    """Create ``out``; an existing non-empty one needs ``force`` (which empties it)."""
+    run_dir = Path(out)
+    if run_dir.exists() and any(run_dir.iterdir()):
+        if not force:
+            raise ConfigError(f"output folder {run_dir} exists; pass --resume {run_dir} to "
+                              "continue it or --force to overwrite it")
+        shutil.rmtree(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    return run_dir
+
+
+def checkpoints(run_dir: str | Path) -> list[tuple[int, Path]]:
+    """``(steps, model path)`` of the run's checkpoints, oldest first."""
+    folder = Path(run_dir) / CHECKPOINT_DIR
+    found = []
+    for p in folder.glob(f"{CHECKPOINT_PREFIX}_*_steps.zip"):
+        m = _CHECKPOINT.match(p.name)
+        if m:
+            found.append((int(m.group(1)), p))
+    return sorted(found)
+
+
+def _checkpoint_file(run_dir: Path, kind: str, steps: int, ext: str) -> Path:
+    return run_dir / CHECKPOINT_DIR / f"{CHECKPOINT_PREFIX}_{kind}_{steps}_steps.{ext}"
+
+
+# ---------------------------------------------------------------------------------------------
+# Training
+# ---------------------------------------------------------------------------------------------
+def _callbacks(cfg: TrainConfig, hp: Hyperparams, run_dir: Path, n_envs: int
+               ) -> tuple[CallbackList, VecEnv]:
+    checkpoint = CheckpointCallback(
+        save_freq=max(cfg.checkpoint_freq // n_envs, 1), save_path=str(run_dir / CHECKPOINT_DIR),
+        name_prefix=CHECKPOINT_PREFIX, save_replay_buffer=cfg.algo in OFF_POLICY,
+        save_vecnormalize=hp.normalize is not None)
+    eval_env = make_env(cfg, hp, cfg.eval_episodes, cfg.seed + EVAL_SEED_OFFSET,
+                        route=cfg.eval_route, training=False)
+    on_best = (SaveVecNormalizeCallback(run_dir / BEST_VECNORMALIZE_FILE)
+               if hp.normalize is not None else None)
+    evaluation = EvalCallback(
+        eval_env, n_eval_episodes=cfg.eval_episodes,
+        eval_freq=max(cfg.eval_freq // n_envs, 1), best_model_save_path=str(run_dir),
+        log_path=str(run_dir / "eval"), deterministic=True, callback_on_new_best=on_best,
+        verbose=0)
+    return CallbackList([TyreMetricsCallback(), checkpoint, evaluation]), eval_env
+
+
+def _restore_best(callbacks: CallbackList, run_dir: Path) -> None:
+    """A resumed EvalCallback keeps the best model unless a new evaluation beats it."""
+    log = run_dir / "eval" / "evaluations.npz"
+    if not log.is_file():
+        return
+    with np.load(log) as data:
+        results = data["results"]
+    for cb in callbacks.callbacks:
+        if isinstance(cb, EvalCallback) and results.size:
+            cb.best_mean_reward = float(results.mean(axis=1).max())
+
+
+def _save_final(model: BaseAlgorithm, run_dir: Path) -> Path:
+    path = run_dir / MODEL_FILE
+    model.save(str(path))
+    venv = model.get_vec_normalize_env()
+    if venv is not None:
+        venv.save(str(run_dir / VECNORMALIZE_FILE))
+    return path
+
+
+def train(cfg: TrainConfig, force: bool = False, argv: list[str] | None = None) -> RunResult:
+    """Train ``cfg.algo`` from scratch into ``cfg.out``; returns where the model is."""
+    hp = cfg.hyperparams()  # reads and checks the YAML before anything is created
+    run_dir = prepare_run_dir(cfg.out, force)
+    torch.set_num_threads(cfg.torch_threads)
+    write_run_config(run_dir, cfg, hp, argv)
+    env = make_env(cfg, hp, hp.n_envs, cfg.seed)
+    model = ALGORITHMS[cfg.algo](hp.policy, env, seed=cfg.seed, device="cpu",
+                                 tensorboard_log=str(run_dir / "tb"), verbose=0,
+                                 **algo_arguments(hp))
+    return _learn(model, cfg, hp, run_dir, cfg.timesteps or hp.n_timesteps, reset=True)
+
+
+def _learn(model: BaseAlgorithm, cfg: TrainConfig, hp: Hyperparams, run_dir: Path, total: int,
+           reset: bool) -> RunResult:
+    callbacks, eval_env = _callbacks(cfg, hp, run_dir, hp.n_envs)
+    if not reset:
+        _restore_best(callbacks, run_dir)
+    remaining = max(total - (0 if reset else model.num_timesteps), 0)
+    try:
+        model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=cfg.progress_bar,
+                    reset_num_timesteps=reset, tb_log_name=cfg.algo)
+    finally:
+        eval_env.close()
+    path = _save_final(model, run_dir)
+    model.get_env().close()
+    return RunResult(run_dir, path, int(model.num_timesteps))
+
+
+def resume(run_dir: str | Path, timesteps: int | None = None) -> RunResult:
+    """Continue the run in ``run_dir`` from its newest loadable checkpoint, with the same
+    configuration (replay buffer and VecNormalize statistics included), up to its budget
+    (or ``timesteps`` in total)."""
+    run_dir = Path(run_dir)
+    cfg, data = read_run_config(run_dir)
+    # The hyperparameters the run started with, not today's YAML defaults.
+    hp = parse_hyperparams(cfg.algo, data["hyperparams"], source=str(run_dir / CONFIG_FILE))
+    torch.set_num_threads(cfg.torch_threads)
+    found = checkpoints(run_dir)
+    if not found:
+        raise ConfigError(f"{run_dir}: no checkpoint in {run_dir / CHECKPOINT_DIR} to resume")
+    algo_cls = ALGORITHMS[cfg.algo]
+    # The newest checkpoint may be half-written if the run was killed while saving it: fall
+    # back to the one before.
+    errors = []
+    for steps, path in reversed(found):
+        env = make_env(cfg, hp, hp.n_envs, cfg.seed + steps)
+        try:
+            if hp.normalize is not None:
+                stats = _checkpoint_file(run_dir, "vecnormalize", steps, "pkl")
+                env = VecNormalize.load(str(stats), env.venv)
+            model = algo_cls.load(str(path), env=env, device="cpu",
+                                  tensorboard_log=str(run_dir / "tb"))
+            if cfg.algo in OFF_POLICY:
+                model.load_replay_buffer(
+                    str(_checkpoint_file(run_dir, "replay_buffer", steps, "pkl")))
+        except Exception as exc:  # noqa: BLE001 (any damage to the files: try the previous)
+            errors.append(f"{path.name}: {exc}")
+            env.close()
+            continue
+        break
+    else:
+        raise ConfigError(f"{run_dir}: no loadable checkpoint ({'; '.join(errors)})")
+    total = timesteps or cfg.timesteps or hp.n_timesteps
+    return _learn(model, cfg, hp, run_dir, total, reset=False)

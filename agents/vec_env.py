@@ -1,0 +1,220 @@
+"""Vectorised ``TyreWear-v0`` for stable-baselines3.
+
+:class:`BatchedVecEnv` gives SB3 the batched simulation (:class:`~tyrewear_gym.envs.CarBatch`,
+all cars in one compiled call) as an SB3 :class:`~stable_baselines3.common.vec_env.VecEnv`.
+The two conventions differ at an episode's end: Gymnasium's vector env resets a finished car on
+the *next* step, SB3 expects it reset within the same step, with the last observation in
+``info["terminal_observation"]`` and ``info["TimeLimit.truncated"]``. The adapter steps the
+batch, then resets the finished cars at once (``batch.reset(index, rngs)``), which is exactly
+what :class:`~stable_baselines3.common.vec_env.DummyVecEnv` over single environments does.
+
+Car ``i`` draws its randomisation from its own generator, seeded ``seed + i`` at
+:meth:`BatchedVecEnv.seed`, as DummyVecEnv seeds its ``i``-th environment, so the two give
+the same trajectories under the same actions (``tests/agents/test_agents_vec_env.py``).
+
+Both kinds put the episode's tyre metrics (:class:`EpisodeMetrics`) into the info of its last
+step under ``"tyre_metrics"``, and Monitor's ``"episode"`` entry, for the logging callback.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
+
+import tyrewear_gym
+from tyrewear_gym.envs import CarBatch
+from tyrewear_gym.envs._kwargs import make_config
+from tyrewear_gym.envs.core import MM3_PER_M3
+from tyrewear_gym.envs.tyre_wear_env import action_space, observation_space
+
+#: Vector-environment kinds of :func:`make_vec_env`.
+VEC_ENV_KINDS: tuple[str, ...] = ("batched", "dummy", "subproc")
+#: m per km.
+M_PER_KM = 1000.0
+#: Distance below which an episode's wear per km is not reported (a car that barely moved), m.
+MIN_DISTANCE_FOR_RATE = 1.0
+
+
+@dataclasses.dataclass(frozen=True)
+class EpisodeMetrics:
+    """What one finished episode did to its tyres.
+
+    wear_mm3_per_km: wear of all four tyres per km driven, mm^3/km. mean_speed: distance over
+    time, m/s. max_temperature: hottest tyre at any control step, K. distance: m. time: s.
+    success: finished the route.
+    """
+
+    wear_mm3_per_km: float
+    mean_speed: float
+    max_temperature: float
+    distance: float
+    time: float
+    success: bool
+
+
+def _metrics(distance: float, time_s: float, wear_mm3: float, max_temperature: float,
+             success: bool) -> EpisodeMetrics:
+    rate = (wear_mm3 / (distance / M_PER_KM) if distance > MIN_DISTANCE_FOR_RATE
+            else float("nan"))
+    return EpisodeMetrics(wear_mm3_per_km=rate, mean_speed=distance / max(time_s, 1e-9),
+                          max_temperature=max_temperature, distance=distance, time=time_s,
+                          success=success)
+
+
+class EpisodeMetricsWrapper(gym.Wrapper):
+    """Adds ``info["tyre_metrics"]`` (:class:`EpisodeMetrics`) at a single env's episode end."""
+
+    def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._max_t = float(np.max(info["temperature"]))
+        return obs, info
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._max_t = max(self._max_t, float(np.max(info["temperature"])))
+        if terminated or truncated:
+            info["tyre_metrics"] = _metrics(info["distance"], info["time"],
+                                            float(np.sum(info["wear_mm3"])), self._max_t,
+                                            bool(info["is_success"]))
+        return obs, reward, terminated, truncated, info
+
+
+class BatchedVecEnv(VecEnv):
+    """``n_envs`` cars of ``TyreWear-v0`` in one :class:`CarBatch`, with SB3's autoreset.
+
+    env_kwargs: keyword arguments of :class:`~tyrewear_gym.envs.TyreWearEnv` (route, reward,
+    initial_speed, ...; rendering excepted).
+    """
+
+    def __init__(self, n_envs: int, **env_kwargs: Any) -> None:
+        if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
+            raise ValueError(f"n_envs={n_envs!r}: expected an integer >= 1")
+        if env_kwargs.get("render_mode") is not None:
+            raise ValueError("BatchedVecEnv does not render; use vec_env='dummy' to render")
+        env_kwargs.pop("render_mode", None)
+        self.config = make_config(**env_kwargs)
+        self.render_mode = None  # SB3 reads it at construction; the batch does not render
+        super().__init__(int(n_envs), observation_space(), action_space())
+        self.batch = CarBatch(self.num_envs, self.config)
+        self._all = np.arange(self.num_envs, dtype=np.int64)
+        self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
+        self._actions = np.zeros((self.num_envs, 2))
+        self._returns = np.zeros(self.num_envs)
+        self._lengths = np.zeros(self.num_envs, dtype=np.int64)
+        self._max_t = np.zeros(self.num_envs)
+        self._t_start = time.time()
+
+    # -- VecEnv API ------------------------------------------------------------------------
+    def reset(self) -> np.ndarray:
+        seeds = self._seeds
+        self._rngs = [seeding.np_random(s)[0] for s in seeds]
+        self._reset_seeds()
+        self._reset_options()
+        self.batch.reset(self._all, self._rngs)
+        self._returns[:] = 0.0
+        self._lengths[:] = 0
+        self._max_t[:] = self.batch.state.temperature.max(axis=1)
+        self.reset_infos = [{} for _ in range(self.num_envs)]
+        return self.batch.obs.copy()
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
+
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        b = self.batch
+        b.step(self._actions)
+        rewards = b.reward.astype(np.float32)
+        terminated, truncated = b.terminated.copy(), b.truncated.copy()
+        dones = terminated | truncated
+        self._returns += b.reward
+        self._lengths += 1
+        np.maximum(self._max_t, b.state.temperature.max(axis=1), out=self._max_t)
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        obs = b.obs.copy()
+        index = np.flatnonzero(dones)
+        if index.size:
+            wear = b.state.wear[index].sum(axis=1) * MM3_PER_M3
+            now = time.time()
+            for k, i in enumerate(index):
+                infos[i] = {
+                    "terminal_observation": obs[i].copy(),
+                    "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
+                    "is_success": bool(b.success[i]),
+                    "episode": {"r": float(self._returns[i]), "l": int(self._lengths[i]),
+                                "t": round(now - self._t_start, 6)},
+                    "tyre_metrics": _metrics(float(b.progress[i]), float(b.time[i]),
+                                             float(wear[k]), float(self._max_t[i]),
+                                             bool(b.success[i])),
+                }
+            b.reset(index, self._rngs)
+            obs[index] = b.obs[index]
+            self._returns[index] = 0.0
+            self._lengths[index] = 0
+            self._max_t[index] = b.state.temperature[index].max(axis=1)
+        return obs, rewards, dones, infos
+
+    def close(self) -> None:
+        pass
+
+    def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+        return [getattr(self, attr_name) for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+        setattr(self, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args: Any, indices: Any = None,
+                   **method_kwargs: Any) -> list[Any]:
+        return [getattr(self, method_name)(*method_args, **method_kwargs)
+                for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type, indices: Any = None) -> list[bool]:
+        # Episode statistics come from the adapter itself, as Monitor's would.
+        return [wrapper_class is Monitor for _ in self._get_indices(indices)]
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        return [None] * self.num_envs
+
+
+def single_env_factory(env_kwargs: dict[str, Any], render_mode: str | None = None
+                       ) -> Callable[[], gym.Env]:
+    """A picklable factory of one monitored ``TyreWear-v0`` (for Dummy/SubprocVecEnv)."""
+    return _SingleEnvFactory(dict(env_kwargs), render_mode)
+
+
+@dataclasses.dataclass
+class _SingleEnvFactory:
+    env_kwargs: dict[str, Any]
+    render_mode: str | None = None
+
+    def __call__(self) -> gym.Env:
+        env = gym.make(tyrewear_gym.ENV_ID, render_mode=self.render_mode, **self.env_kwargs)
+        return Monitor(EpisodeMetricsWrapper(env), info_keywords=("is_success",))
+
+
+def make_vec_env(n_envs: int, env_kwargs: dict[str, Any] | None = None, kind: str = "batched",
+                 seed: int | None = None) -> VecEnv:
+    """``n_envs`` environments as an SB3 VecEnv: ``"batched"`` (:class:`BatchedVecEnv`, the
+    fastest), ``"dummy"`` (DummyVecEnv of single envs) or ``"subproc"`` (one process each)."""
+    env_kwargs = dict(env_kwargs or {})
+    if kind == "batched":
+        venv: VecEnv = BatchedVecEnv(n_envs, **env_kwargs)
+    elif kind in ("dummy", "subproc"):
+        fns = [single_env_factory(env_kwargs) for _ in range(n_envs)]
+        venv = DummyVecEnv(fns) if kind == "dummy" else SubprocVecEnv(fns)
+    else:
+        raise ValueError(f"vec_env={kind!r}: expected one of {list(VEC_ENV_KINDS)}")
+    if seed is not None:
+        venv.seed(seed)
+    return venv
+
+
+__all__ = ["VEC_ENV_KINDS", "BatchedVecEnv", "EpisodeMetrics", "EpisodeMetricsWrapper",
+           "make_vec_env", "single_env_factory"]
