@@ -24,6 +24,7 @@ import tyrewear_gym
 from tyrewear_gym.envs._kwargs import make_config
 from tyrewear_gym.envs.observation import LAYOUT, OBS_SIZE
 from tyrewear_gym.physics import projected_life, tread_depth
+from tyrewear_gym.physics.constants import MM3_PER_M3
 
 from .config import ALGORITHMS, Hyperparams, parse_hyperparams
 from .controllers import CruiseController, EcoController, ProfileController, RandomAgent
@@ -31,7 +32,6 @@ from .wrappers import residual_action
 
 #: Agent names evaluate.py understands besides model paths.
 BUILTIN_AGENTS: tuple[str, ...] = ("cruise", "eco", "random")
-MM3_PER_M3 = 1e9
 M_PER_KM = 1e3
 J_PER_KJ = 1e3
 TYRES: tuple[str, ...] = ("FL", "FR", "RL", "RR")

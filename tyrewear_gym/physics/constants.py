@@ -15,3 +15,6 @@ V_EPS: float = 0.1
 
 #: Smallest denominator in slip-form conversions (MODEL.md section 1, ``eps``).
 SLIP_EPS: float = 1e-6
+
+#: Cubic millimetres in one cubic metre: wear is computed in m^3 and reported in mm^3.
+MM3_PER_M3: float = 1e9

@@ -58,6 +58,8 @@ from tyrewear_gym.physics.thermal import rolling_resistance_kernel
 from tyrewear_gym.physics.tyre import tyre_step_kernel
 from tyrewear_gym.vehicle import N_WHEELS, VehicleParams, wheel_loads_kernel
 
+from ..physics.constants import MM3_PER_M3
+
 # ---------------------------------------------------------------------------------------------
 # Constants
 # ---------------------------------------------------------------------------------------------
@@ -67,8 +69,6 @@ from tyrewear_gym.vehicle import N_WHEELS, VehicleParams, wheel_loads_kernel
 #: driver (or the environment's controller) cannot hold the car.
 DEFAULT_FRICTION_SAFETY: float = 0.95
 
-#: Cubic millimetres in one cubic metre (wear is reported in mm^3).
-MM3_PER_M3: float = 1e9
 
 #: Largest driving theoretical slip ``sigma_x`` the slip solver considers: ``vc = v / (1 -
 #: sigma_x)`` is then twice the road speed, far past any force peak of a road tyre.

@@ -29,6 +29,7 @@ import numpy as np
 
 from tyrewear_gym._jit import kernel
 from tyrewear_gym.physics import P_ATM, TyreParams, kinematics_from_slip, projected_life
+from tyrewear_gym.physics.constants import MM3_PER_M3
 from tyrewear_gym.physics.tyre import N_STEP_OUTPUTS, tyre_step_kernel
 
 from . import _plotting
@@ -41,8 +42,6 @@ from . import _plotting
 KMH: float = 1.0 / 3.6
 #: Radians in one degree.
 DEG: float = math.pi / 180.0
-#: Cubic millimetres in one cubic metre (wear is reported in mm^3, as in the thesis' figures).
-MM3_PER_M3: float = 1e9
 #: Metres in one kilometre.
 M_PER_KM: float = 1e3
 #: Seconds in one hour.
