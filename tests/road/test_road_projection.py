@@ -16,6 +16,7 @@ from tyrewear_gym.road.projection import (
     preview,
     project_batch,
     project_point,
+    sample_profile,
     sample_scalar,
     wrap_angle,
 )
@@ -128,6 +129,7 @@ def test_sample_scalar_matches_route_methods(name):
             route.friction_at(s),
         )
         assert got == pytest.approx(want, abs=1e-12)
+        assert sample_profile(route.arrays, s) == got[3:]
 
 
 def test_preview_wraps_on_loops_and_clamps_on_open_routes():

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from tyrewear_gym.road import Arc, Clothoid, Route, RouteArrays, Straight, get_route
-from tyrewear_gym.road.route import wrap_angle_np
+from tyrewear_gym.road.route import SAMPLED_FIELDS, wrap_angle_np
 from tyrewear_gym.road.segments import LEFT, RIGHT, bend
 
 RADIUS = 40.0
@@ -39,8 +39,11 @@ def test_sampling_is_uniform_and_ends_exactly(arc_route):
     assert arc_route.n_samples == ra.s.shape[0] and ra.ds <= arc_route.sample_spacing
     np.testing.assert_allclose(np.diff(ra.s), ra.ds)
     assert ra.s[-1] == arc_route.length == 100.0 + RADIUS * TURN
-    for a in ra[:7]:
-        assert a.dtype == np.float64 and a.ndim == 1 and np.all(np.isfinite(a))
+    assert ra.table.shape == (len(SAMPLED_FIELDS), ra.s.shape[0])
+    assert ra.table.dtype == np.float64 and not ra.table.flags.writeable
+    assert np.all(np.isfinite(ra.table))
+    for row, name in enumerate(SAMPLED_FIELDS):
+        assert getattr(ra, name) is not None and np.array_equal(getattr(ra, name), ra.table[row])
 
 
 @pytest.mark.parametrize("name", ["oval", "country", "city", "mountain"])

@@ -13,16 +13,16 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._jit import kernel
+from .._jit import kernel, kernel_inline
 from ..physics.constants import MM3_PER_M3
 from ..physics.params import TyreConsts
 from ..physics.wear import projected_life_kernel, tread_depth_kernel
-from ..road.projection import preview, project_point, sample_scalar, wrap_angle
+from ..road.projection import project_point, sample_profile, wrap_angle
 from ..road.route import RouteArrays
 from ..vehicle import SLIP_MODE, TORQUE_MODE, VehicleOutputs, initial_state
+from ..vehicle import state as vs
 from ..vehicle.dynamics import step_cars_kernel
 from ..vehicle.params import N_WHEELS
-from ..vehicle.state import outputs_view, state_view
 from . import observation as ob
 from .config import ActionMode, EnvConfig
 
@@ -50,53 +50,10 @@ _SPEED_LIMIT_PREVIEW = np.array(ob.SPEED_LIMIT_PREVIEW_M)
 _OBS_OFFSET, _OBS_SCALE = ob.LAYOUT.scales()
 
 
-@kernel
-def _write_observation(i, st, out, ra, obs, time_left_fraction, progress_fraction, offset,
-                       heading_error, s_local, t_air, wear_rate, scratch):
-    """Row ``i`` of the observation: the raw quantities, then scaled by :data:`.LAYOUT`."""
-    o = obs[i]
-    o[ob.I_SPEED] = st.vx[i]
-    o[ob.I_LATERAL_VELOCITY] = st.vy[i]
-    o[ob.I_YAW_RATE] = st.yaw_rate[i]
-    o[ob.I_OFFSET] = offset
-    o[ob.I_HEADING] = heading_error
-    here, curv_c, lim_c, curv_l, lim_l = scratch
-    here[0] = s_local
-    preview(ra, here, _CURVATURE_PREVIEW, curv_c, lim_c)
-    preview(ra, here, _SPEED_LIMIT_PREVIEW, curv_l, lim_l)
-    for j in range(_CURVATURE_PREVIEW.shape[0]):
-        o[ob.I_CURVATURE + j] = curv_c[0, j]
-    for j in range(_SPEED_LIMIT_PREVIEW.shape[0]):
-        o[ob.I_SPEED_LIMIT + j] = lim_l[0, j]
-    total = 0.0
-    for w in range(N_WHEELS):
-        o[ob.I_TEMPERATURE + w] = st.temperature[i, w]
-        o[ob.I_PRESSURE + w] = st.pressure[i, w]
-        o[ob.I_SLIP_RATIO + w] = out.kappa[i, w]
-        o[ob.I_SLIP_ANGLE + w] = out.alpha[i, w]
-        o[ob.I_LOAD + w] = out.fz[i, w]
-        o[ob.I_WEAR_RATE + w] = wear_rate[i, w]
-        total += st.wear[i, w] * MM3_PER_M3
-    o[ob.I_CUM_WEAR] = total
-    o[ob.I_PROGRESS] = progress_fraction
-    o[ob.I_TIME_LEFT] = time_left_fraction
-    o[ob.I_AIR] = t_air
-    for j in range(o.shape[0]):
-        o[j] = min(max((o[j] - _OBS_OFFSET[j]) / _OBS_SCALE[j], -OBS_CLIP), OBS_CLIP)
-
-
-@kernel
-def _observation_scratch():
-    """Small work arrays of the look-ahead, allocated once per kernel call."""
-    n_c = _CURVATURE_PREVIEW.shape[0]
-    n_l = _SPEED_LIMIT_PREVIEW.shape[0]
-    return (np.empty(1), np.empty((1, n_c)), np.empty((1, n_c)), np.empty((1, n_l)),
-            np.empty((1, n_l)))
-
-
 class Cars(NamedTuple):
     """Per-car quantities of the environment beyond the vehicle's state, (n,) each; the rows
-    of one ``(12, n)`` buffer, so the compiled step takes one array for all of them.
+    of one ``(12, n)`` buffer, so the compiled step takes one array for all of them (and
+    indexes it by the ``C_`` rows, as it does the vehicle's buffers).
 
     time: s since the start. progress: m along the route, unwrapped over laps. s_local: m
     along the route, in [0, length). offset: m left of the centreline. heading_error: rad.
@@ -119,31 +76,61 @@ class Cars(NamedTuple):
     u1: np.ndarray
 
 
-@kernel
-def cars_view(b):
-    """The :class:`Cars` whose fields are the rows of ``b`` (compiled)."""
-    return Cars(b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8], b[9], b[10], b[11])
-
-
+(C_TIME, C_PROGRESS, C_S_LOCAL, C_OFFSET, C_HEADING_ERROR, C_MASS, C_T_AIR, C_ROAD_FACTOR,
+ C_SURFACE, C_REWARD, C_U0, C_U1) = range(len(Cars._fields))
 # Rows of the (3, n) flags buffer and of the (3, n, 4) per-tyre buffer.
 _F_TERMINATED, _F_TRUNCATED, _F_SUCCESS = range(3)
 _R_WEAR_RATE, _R_WEAR_BEFORE, _R_LIFE = range(3)
+
+
+@kernel_inline
+def _put(obs, i, j, value):
+    """Entry ``j`` of car ``i``'s observation: ``value`` scaled by :data:`.LAYOUT`, clipped.
+
+    The value is rounded to float32 before it is scaled, as the observation always has been:
+    changing the rounding would change every trained agent's inputs in the last bit.
+    """
+    raw = np.float32(value)
+    obs[i, j] = min(max((raw - _OBS_OFFSET[j]) / _OBS_SCALE[j], -OBS_CLIP), OBS_CLIP)
+
+
+@kernel_inline
+def _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, time_limit,
+                       finish):
+    """Row ``i`` of the observation, from the car's state after a step or a reset."""
+    _put(obs, i, ob.I_SPEED, scalars[vs.S_VX, i])
+    _put(obs, i, ob.I_LATERAL_VELOCITY, scalars[vs.S_VY, i])
+    _put(obs, i, ob.I_YAW_RATE, scalars[vs.S_YAW_RATE, i])
+    _put(obs, i, ob.I_OFFSET, cars[C_OFFSET, i])
+    _put(obs, i, ob.I_HEADING, cars[C_HEADING_ERROR, i])
+    s = cars[C_S_LOCAL, i]
+    for j in range(_CURVATURE_PREVIEW.shape[0]):
+        _put(obs, i, ob.I_CURVATURE + j, sample_profile(ra, s + _CURVATURE_PREVIEW[j])[0])
+    for j in range(_SPEED_LIMIT_PREVIEW.shape[0]):
+        _put(obs, i, ob.I_SPEED_LIMIT + j, sample_profile(ra, s + _SPEED_LIMIT_PREVIEW[j])[1])
+    total = 0.0
+    for w in range(N_WHEELS):
+        _put(obs, i, ob.I_TEMPERATURE + w, wheels[vs.W_TEMPERATURE, i, w])
+        _put(obs, i, ob.I_PRESSURE + w, wheels[vs.W_PRESSURE, i, w])
+        _put(obs, i, ob.I_SLIP_RATIO + w, outputs[vs.O_KAPPA, i, w])
+        _put(obs, i, ob.I_SLIP_ANGLE + w, outputs[vs.O_ALPHA, i, w])
+        _put(obs, i, ob.I_LOAD + w, outputs[vs.O_FZ, i, w])
+        _put(obs, i, ob.I_WEAR_RATE + w, tyre_rows[_R_WEAR_RATE, i, w])
+        total += wheels[vs.W_WEAR, i, w] * MM3_PER_M3
+    _put(obs, i, ob.I_CUM_WEAR, total)
+    _put(obs, i, ob.I_PROGRESS, cars[C_PROGRESS, i] / finish)
+    _put(obs, i, ob.I_TIME_LEFT, 1.0 - cars[C_TIME, i] / time_limit)
+    _put(obs, i, ob.I_AIR, cars[C_T_AIR, i])
 
 
 @kernel
 def observe_kernel(scalars, wheels, outputs, cars, tyre_rows, route, index, finish, time_limit,
                    obs):
     """Fill the observation rows of the cars in ``index`` from their current state."""
-    st = state_view(scalars, wheels)
-    out = outputs_view(outputs)
-    cv = cars_view(cars)
     ra = RouteArrays(*route)
-    scratch = _observation_scratch()
     for k in range(index.shape[0]):
-        i = index[k]
-        _write_observation(i, st, out, ra, obs, 1.0 - cv.time[i] / time_limit,
-                           cv.progress[i] / finish, cv.offset[i], cv.heading_error[i],
-                           cv.s_local[i], cv.t_air[i], tyre_rows[_R_WEAR_RATE], scratch)
+        _write_observation(index[k], scalars, wheels, outputs, cars, tyre_rows, ra, obs,
+                           time_limit, finish)
 
 
 @kernel
@@ -155,71 +142,67 @@ def env_step_kernel(actions, scalars, wheels, outputs, cars, flags, tyre_rows, h
     ``actions`` (n, 2) are clipped to [-1, 1] and scaled to the physical controls here. If one
     is not finite nothing is stepped and the flat index of the first such value is returned
     (else -1), for the caller to raise on. Takes buffers (:attr:`VehicleState.buffers`,
-    :class:`Cars`, flags, per-tyre rows) and plain tuples of constants: few arguments keep a
-    single car's call cheap.
+    :class:`Cars`, flags, per-tyre rows), indexed by row, and plain tuples of constants: few
+    arguments keep a single car's call cheap, and no tuples of arrays keep numba's reference
+    counting out of the per-car loop.
     """
     for k in range(actions.size):
         if not math.isfinite(actions.flat[k]):
             return k
-    cv = cars_view(cars)
-    for i in range(actions.shape[0]):
-        cv.u0[i] = min(max(actions[i, 0], -1.0), 1.0) * action_scale_0
-        cv.u1[i] = min(max(actions[i, 1], -1.0), 1.0) * action_scale_1
-    st = state_view(scalars, wheels)
-    out = outputs_view(outputs)
+    n = actions.shape[0]
+    for i in range(n):
+        cars[C_U0, i] = min(max(actions[i, 0], -1.0), 1.0) * action_scale_0
+        cars[C_U1, i] = min(max(actions[i, 1], -1.0), 1.0) * action_scale_1
     ra = RouteArrays(*route)
-    wear_rate, wear_before = tyre_rows[_R_WEAR_RATE], tyre_rows[_R_WEAR_BEFORE]
     tc = TyreConsts(*tyre)
-    n = st.x.shape[0]
     for i in range(n):
-        cv.surface[i] = cv.road_factor[i] * sample_scalar(ra, cv.s_local[i])[5]
+        cars[C_SURFACE, i] = cars[C_ROAD_FACTOR, i] * sample_profile(ra, cars[C_S_LOCAL, i])[2]
         for w in range(N_WHEELS):
-            wear_before[i, w] = st.wear[i, w]
-    step_cars_kernel(scalars, wheels, outputs, mode, cv.u0, cv.u1, cv.mass, cv.t_air,
-                     cv.surface, vehicle, tyre, dt, n_substeps)
-    scratch = _observation_scratch()
+            tyre_rows[_R_WEAR_BEFORE, i, w] = wheels[vs.W_WEAR, i, w]
+    step_cars_kernel(scalars, wheels, outputs, mode, cars[C_U0], cars[C_U1], cars[C_MASS],
+                     cars[C_T_AIR], cars[C_SURFACE], vehicle, tyre, dt, n_substeps)
     for i in range(n):
-        s, off, road_heading, idx = project_point(ra, st.x[i], st.y[i], hint[i])
-        ds = s - cv.s_local[i]
+        x, y = scalars[vs.S_X, i], scalars[vs.S_Y, i]
+        s, off, road_heading, idx = project_point(ra, x, y, hint[i])
+        ds = s - cars[C_S_LOCAL, i]
         if ra.closed:
             # The short way round: a step never covers half a loop.
             ds -= ra.length * math.floor(ds / ra.length + 0.5)
-        cv.s_local[i], cv.offset[i], hint[i] = s, off, idx
-        cv.heading_error[i] = wrap_angle(st.yaw[i] - road_heading)
-        cv.progress[i] += ds
-        cv.time[i] += control_period
+        cars[C_S_LOCAL, i], cars[C_OFFSET, i], hint[i] = s, off, idx
+        cars[C_HEADING_ERROR, i] = wrap_angle(scalars[vs.S_YAW, i] - road_heading)
+        cars[C_PROGRESS, i] += ds
+        cars[C_TIME, i] += control_period
 
-        step_distance = max(abs(st.vx[i]), WEAR_RATE_MIN_SPEED) * control_period
+        step_distance = max(abs(scalars[vs.S_VX, i]), WEAR_RATE_MIN_SPEED) * control_period
         worn = 0.0
         over = 0.0
         for w in range(N_WHEELS):
-            dq = st.wear[i, w] - wear_before[i, w]
+            wear = wheels[vs.W_WEAR, i, w]
+            dq = wear - tyre_rows[_R_WEAR_BEFORE, i, w]
             worn += dq
-            wear_rate[i, w] = dq * MM3_PER_M3 * M_PER_KM / step_distance
-            tyre_rows[_R_LIFE, i, w] = _life_km(st.wear[i, w], dq / step_distance, tc)
-            over += max(st.temperature[i, w] - weights[_W_THRESHOLD], 0.0)
-        speed_over = max(st.vx[i] - sample_scalar(ra, s)[4], 0.0)
+            tyre_rows[_R_WEAR_RATE, i, w] = dq * MM3_PER_M3 * M_PER_KM / step_distance
+            tyre_rows[_R_LIFE, i, w] = _life_km(wear, dq / step_distance, tc)
+            over += max(wheels[vs.W_TEMPERATURE, i, w] - weights[_W_THRESHOLD], 0.0)
+        speed_over = max(scalars[vs.S_VX, i] - sample_profile(ra, s)[1], 0.0)
         left_road = abs(off) > ra.half_width
-        done = cv.progress[i] >= finish - FINISH_TOLERANCE
-        t = terms[i]
-        t[_T_PROGRESS] = weights[_W_PROGRESS] * ds
-        t[_T_TIME] = -weights[_W_TIME] * control_period
-        t[_T_WEAR] = -weights[_W_WEAR] * worn * MM3_PER_M3
-        t[_T_TEMPERATURE] = -weights[_W_TEMPERATURE] * over * control_period
-        t[_T_SPEEDING] = -weights[_W_SPEEDING] * speed_over * control_period
-        t[_T_OFF_ROAD] = -weights[_W_OFF_ROAD] if left_road else 0.0
-        t[_T_SUCCESS] = weights[_W_SUCCESS] if done and not left_road else 0.0
+        done = cars[C_PROGRESS, i] >= finish - FINISH_TOLERANCE
+        terms[i, _T_PROGRESS] = weights[_W_PROGRESS] * ds
+        terms[i, _T_TIME] = -weights[_W_TIME] * control_period
+        terms[i, _T_WEAR] = -weights[_W_WEAR] * worn * MM3_PER_M3
+        terms[i, _T_TEMPERATURE] = -weights[_W_TEMPERATURE] * over * control_period
+        terms[i, _T_SPEEDING] = -weights[_W_SPEEDING] * speed_over * control_period
+        terms[i, _T_OFF_ROAD] = -weights[_W_OFF_ROAD] if left_road else 0.0
+        terms[i, _T_SUCCESS] = weights[_W_SUCCESS] if done and not left_road else 0.0
         total = 0.0
-        for j in range(t.shape[0]):
-            total += t[j]
-        cv.reward[i] = total
+        for j in range(terms.shape[1]):
+            total += terms[i, j]
+        cars[C_REWARD, i] = total
         flags[_F_SUCCESS, i] = done and not left_road
         flags[_F_TERMINATED, i] = done or left_road
         flags[_F_TRUNCATED, i] = (not flags[_F_TERMINATED, i]) and \
-            cv.time[i] >= time_limit - 1e-9
-        _write_observation(i, st, out, ra, obs, 1.0 - cv.time[i] / time_limit,
-                           cv.progress[i] / finish, off, cv.heading_error[i], s, cv.t_air[i],
-                           wear_rate, scratch)
+            cars[C_TIME, i] >= time_limit - 1e-9
+        _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, time_limit,
+                           finish)
     return -1
 
 

@@ -21,6 +21,7 @@ import math
 import numpy as np
 
 from .._jit import kernel
+from .route import R_CURVATURE, R_FRICTION, R_HEADING, R_S, R_SPEED_LIMIT, R_X, R_Y
 
 #: Half width of the local search window around the hint, m: far more than a car travels in
 #: one step, small enough (tens of metres) to keep the search a few hundred chords.
@@ -56,13 +57,29 @@ def _locate(ra, s):
     else:
         s = min(max(s, 0.0), ra.length)
     u = s / ra.ds
-    i = min(int(u), ra.s.shape[0] - 2)
+    i = min(int(u), ra.table.shape[1] - 2)
     return i, min(max(u - i, 0.0), 1.0)
 
 
 @kernel
-def _lerp(a, i, t):
-    return a[i] + t * (a[i + 1] - a[i])
+def _lerp(table, row, i, t):
+    """Row ``row`` of the route's table, interpolated at fraction ``t`` of interval ``i``."""
+    return table[row, i] + t * (table[row, i + 1] - table[row, i])
+
+
+@kernel
+def _profile(ra, i, t):
+    """``(curvature, speed_limit, friction)`` at fraction ``t`` of sample interval ``i``."""
+    return (_lerp(ra.table, R_CURVATURE, i, t), _lerp(ra.table, R_SPEED_LIMIT, i, t),
+            _lerp(ra.table, R_FRICTION, i, t))
+
+
+@kernel
+def sample_profile(ra, s):
+    """What the road asks of a car at ``s`` (m): ``(curvature, speed_limit, friction)``, in 1/m,
+    m/s and -; :func:`sample_scalar` without the geometry."""
+    i, t = _locate(ra, s)
+    return _profile(ra, i, t)
 
 
 @kernel
@@ -72,22 +89,22 @@ def sample_scalar(ra, s):
     Units m, m, rad in (-pi, pi], 1/m, m/s, -.
     """
     i, t = _locate(ra, s)
-    h = _lerp(ra.heading, i, t)
-    k = _lerp(ra.curvature, i, t)
+    h = _lerp(ra.table, R_HEADING, i, t)
+    k, limit, friction = _profile(ra, i, t)
     bulge = 0.5 * k * ra.ds * ra.ds * t * (1.0 - t)
     # The centreline bulges off the chord away from the centre of curvature (right of a left bend).
-    x = _lerp(ra.x, i, t) + math.sin(h) * bulge
-    y = _lerp(ra.y, i, t) - math.cos(h) * bulge
-    return x, y, wrap_angle(h), k, _lerp(ra.speed_limit, i, t), _lerp(ra.friction, i, t)
+    x = _lerp(ra.table, R_X, i, t) + math.sin(h) * bulge
+    y = _lerp(ra.table, R_Y, i, t) - math.cos(h) * bulge
+    return x, y, wrap_angle(h), k, limit, friction
 
 
 @kernel
 def _chord_distance2(ra, i, px, py):
     """Squared distance from the point to chord ``i`` (samples ``i`` to ``i + 1``), m^2."""
-    x0 = ra.x[i]
-    y0 = ra.y[i]
-    dx = ra.x[i + 1] - x0
-    dy = ra.y[i + 1] - y0
+    x0 = ra.table[R_X, i]
+    y0 = ra.table[R_Y, i]
+    dx = ra.table[R_X, i + 1] - x0
+    dy = ra.table[R_Y, i + 1] - y0
     t = ((px - x0) * dx + (py - y0) * dy) / (dx * dx + dy * dy)
     t = min(max(t, 0.0), 1.0)
     ex = x0 + t * dx - px
@@ -104,15 +121,15 @@ def _nearest_chord(ra, px, py, first, count):
     the nearest chord always ends at the nearest sample. Indices wrap past the last chord
     (only reached on loops). Returns the chord index and its squared distance, m^2.
     """
-    n_chords = ra.s.shape[0] - 1
+    n_chords = ra.table.shape[1] - 1
     best_j = first
     best_d2 = np.inf
     for k in range(count):
         j = first + k
         if j >= n_chords:
             j -= n_chords
-        ex = ra.x[j] - px
-        ey = ra.y[j] - py
+        ex = ra.table[R_X, j] - px
+        ey = ra.table[R_Y, j] - py
         d2 = ex * ex + ey * ey
         if d2 < best_d2:
             best_d2 = d2
@@ -135,14 +152,14 @@ def _normal_fraction(ra, i, px, py):
     order in the heading change), so the root near ``-c / b`` is taken in the cancellation-free
     form ``2c / (-b + sqrt(b^2 - 4ac))``. The result may lie outside [0, 1] (neighbouring chord).
     """
-    x0 = ra.x[i]
-    y0 = ra.y[i]
-    dx = ra.x[i + 1] - x0
-    dy = ra.y[i + 1] - y0
-    n0x = -math.sin(ra.heading[i])
-    n0y = math.cos(ra.heading[i])
-    mx = -math.sin(ra.heading[i + 1]) - n0x
-    my = math.cos(ra.heading[i + 1]) - n0y
+    x0 = ra.table[R_X, i]
+    y0 = ra.table[R_Y, i]
+    dx = ra.table[R_X, i + 1] - x0
+    dy = ra.table[R_Y, i + 1] - y0
+    n0x = -math.sin(ra.table[R_HEADING, i])
+    n0y = math.cos(ra.table[R_HEADING, i])
+    mx = -math.sin(ra.table[R_HEADING, i + 1]) - n0x
+    my = math.cos(ra.table[R_HEADING, i + 1]) - n0y
     qx = px - x0
     qy = py - y0
     a = -(dx * my - dy * mx)
@@ -174,7 +191,7 @@ def project_point(ra, x, y, hint):
     """
     if not (math.isfinite(x) and math.isfinite(y)):
         raise ValueError("project_point: x and y must be finite")
-    n_chords = ra.s.shape[0] - 1
+    n_chords = ra.table.shape[1] - 1
     w = int(LOCAL_WINDOW / ra.ds) + 1
     far2 = (GLOBAL_SEARCH_FACTOR * ra.half_width) ** 2
     best_d2 = np.inf
@@ -202,16 +219,16 @@ def project_point(ra, x, y, hint):
     t = min(max(t, 0.0), 1.0)
 
     # Offset along the blended normal, measured from the centreline, which bulges off the chord.
-    h0 = ra.heading[i]
-    h1 = ra.heading[i + 1]
+    h0 = ra.table[R_HEADING, i]
+    h1 = ra.table[R_HEADING, i + 1]
     nx = -((1.0 - t) * math.sin(h0) + t * math.sin(h1))
     ny = (1.0 - t) * math.cos(h0) + t * math.cos(h1)
-    rx = x - (ra.x[i] + t * (ra.x[i + 1] - ra.x[i]))
-    ry = y - (ra.y[i] + t * (ra.y[i + 1] - ra.y[i]))
-    bulge = 0.5 * _lerp(ra.curvature, i, t) * ra.ds * ra.ds * t * (1.0 - t)
+    rx = x - (ra.table[R_X, i] + t * (ra.table[R_X, i + 1] - ra.table[R_X, i]))
+    ry = y - (ra.table[R_Y, i] + t * (ra.table[R_Y, i + 1] - ra.table[R_Y, i]))
+    bulge = 0.5 * _lerp(ra.table, R_CURVATURE, i, t) * ra.ds * ra.ds * t * (1.0 - t)
     offset = (rx * nx + ry * ny) / math.sqrt(nx * nx + ny * ny) + bulge
 
-    s = ra.s[i] + t * ra.ds
+    s = ra.table[R_S, i] + t * ra.ds
     if ra.closed and s >= ra.length:
         s -= ra.length
     elif s > ra.length:
@@ -256,6 +273,4 @@ def preview(ra, s, distances, out_curvature, out_speed_limit):
         raise ValueError("preview: out arrays must have shape (len(s), len(distances))")
     for c in range(n_cars):
         for j in range(n_d):
-            i, t = _locate(ra, s[c] + distances[j])
-            out_curvature[c, j] = _lerp(ra.curvature, i, t)
-            out_speed_limit[c, j] = _lerp(ra.speed_limit, i, t)
+            out_curvature[c, j], out_speed_limit[c, j], _ = sample_profile(ra, s[c] + distances[j])

@@ -49,23 +49,40 @@ _DEFINITION = (
 )  # fmt: skip
 
 
-class RouteArrays(NamedTuple):
-    """A route's samples and scalars, as plain arrays for numba kernels.
+#: Rows of :attr:`RouteArrays.table`, the quantities sampled along the route.
+SAMPLED_FIELDS: tuple[str, ...] = ("s", "x", "y", "heading", "curvature", "speed_limit",
+                                   "friction")
+# Compiled code indexes ``ra.table[R_X, i]``: numba reference-counts every array of a tuple
+# each time the tuple is passed on, so a route of one table is cheap to pass to the projection.
+R_S, R_X, R_Y, R_HEADING, R_CURVATURE, R_SPEED_LIMIT, R_FRICTION = range(len(SAMPLED_FIELDS))
 
-    Arrays are 1-D float64 of ``n_samples`` entries, read-only, sampled at ``s = i * ds``.
+
+def _row(index: int, doc: str) -> property:
+    """A read-only attribute that is row ``index`` of :attr:`RouteArrays.table`."""
+    return property(lambda self: self.table[index], doc=doc)
+
+
+class RouteArrays(NamedTuple):
+    """A route's samples and scalars, plain enough for numba kernels.
+
+    ``table`` is a read-only float64 array ``(7, n_samples)`` sampled at ``s = i * ds``, its
+    rows :data:`SAMPLED_FIELDS`; in Python each row also reads as an attribute (``ra.x``).
     """
 
-    s: np.ndarray  #: arc length, m
-    x: np.ndarray  #: centreline x, m
-    y: np.ndarray  #: centreline y, m
-    heading: np.ndarray  #: continuous (unwrapped) heading, rad
-    curvature: np.ndarray  #: signed curvature, 1/m (positive = left)
-    speed_limit: np.ndarray  #: posted limit, m/s
-    friction: np.ndarray  #: road friction factor, -
+    table: np.ndarray  #: rows s (m), x (m), y (m), heading (continuous, rad), curvature (1/m,
+    #: positive = left), speed limit (m/s), road friction factor (-)
     length: float  #: total length, m
     ds: float  #: sample spacing, m
     closed: bool  #: whether ``s`` wraps modulo ``length``
     half_width: float  #: half width of the drivable surface, m
+
+    s = _row(R_S, "Arc length of the samples, m.")
+    x = _row(R_X, "Centreline x, m.")
+    y = _row(R_Y, "Centreline y, m.")
+    heading = _row(R_HEADING, "Continuous (unwrapped) heading, rad.")
+    curvature = _row(R_CURVATURE, "Signed curvature, 1/m (positive = left).")
+    speed_limit = _row(R_SPEED_LIMIT, "Posted speed limit, m/s.")
+    friction = _row(R_FRICTION, "Road friction factor, -.")
 
 
 def wrap_angle_np(angle: np.ndarray) -> np.ndarray:
@@ -172,12 +189,9 @@ class Route:
             px, py, ph = float(gx[-1]), float(gy[-1]), ph + float(lh[-1])
         if self.closed:
             self._close(s, x, y, heading, length, (px, py, ph))
-        for a in (s, x, y, heading, curvature, limit, mu):
-            a.flags.writeable = False
-        arrays = RouteArrays(
-            s, x, y, heading, curvature, limit, mu,
-            length, length / n_intervals, self.closed, self.half_width,
-        )  # fmt: skip
+        table = np.stack((s, x, y, heading, curvature, limit, mu))
+        table.flags.writeable = False
+        arrays = RouteArrays(table, length, length / n_intervals, self.closed, self.half_width)
         return tuple(float(b) for b in bounds[:-1]), arrays
 
     def _close(

@@ -43,7 +43,33 @@ from ..physics.params import TyreConsts
 from ..physics.slip import slip_angle_kernel, slip_ratio_kernel, theoretical_slip_velocity_kernel
 from ..physics.tyre import tyre_step_kernel
 from .params import N_WHEELS, VehicleConsts, VehicleParams
-from .state import VehicleOutputs, VehicleState, outputs_view, state_view
+from .state import (
+    O_ALPHA,
+    O_BRAKE_TORQUE,
+    O_DRIVE_TORQUE,
+    O_FX,
+    O_FY,
+    O_FZ,
+    O_KAPPA,
+    O_P_SLIDE,
+    S_AX,
+    S_AY,
+    S_DRIVE_ENERGY,
+    S_STEER,
+    S_VX,
+    S_VY,
+    S_X,
+    S_Y,
+    S_YAW,
+    S_YAW_RATE,
+    W_OMEGA,
+    W_PRESSURE,
+    W_SLIDING_WORK,
+    W_TEMPERATURE,
+    W_WEAR,
+    VehicleOutputs,
+    VehicleState,
+)
 
 #: ``mode`` of :func:`step_cars`: ``u0`` is drive (> 0) or brake (< 0) as a fraction of the
 #: maximum, ``u1`` the steering angle target, rad.
@@ -193,219 +219,225 @@ def _limit_spin(mode, u0, w, solved, vxw, available, c, dt, w_scr):
 
 
 @kernel_inline
-def _substep(st, out, i, mode, u0, u1, mass, t_air, surface, c, tc, dt, lag, last, w_scr):
-    """One substep of car ``i``; ``lag`` is the load-transfer filter's gain for ``dt``, and
-    ``out`` is written only on the ``last`` substep of a step."""
-    vx, vy, r = st.vx[i], st.vy[i], st.yaw_rate[i]
-    re, inertia = c.rolling_radius, c.wheel_inertia
+def _advance_car(sc, wh, ob, i, mode, u0, u1, mass, t_air, surface, c, tc, dt, lag, n_substeps,
+                 w_scr):
+    """Advance car ``i`` of the state buffers ``sc``, ``wh`` (:attr:`VehicleState.buffers`) by
+    ``n_substeps`` substeps of ``dt`` s; ``lag`` is the load-transfer filter's gain for ``dt``.
+    The outputs buffer ``ob`` receives the last substep's forces.
 
-    # Steering actuator, rate limited.
-    if mode == TORQUE_MODE:
-        target = u1
-    else:
-        target = u1 + math.atan2(vy + c.lf * r, max(abs(vx), V_EPS))
-    target = _clip(target, -c.max_steer, c.max_steer)
-    steer = st.steer[i] + _clip(target - st.steer[i], -c.max_steer_rate * dt,
-                                c.max_steer_rate * dt)
-    st.steer[i] = steer
+    One function for all of a car's substeps, because numba reference-counts the arrays an
+    inlined function takes each time it is entered."""
+    for k in range(n_substeps):
+        last = k == n_substeps - 1
+        vx, vy, r = sc[S_VX, i], sc[S_VY, i], sc[S_YAW_RATE, i]
+        re, inertia = c.rolling_radius, c.wheel_inertia
 
-    # Powertrain: torque limited at low spin, power limited above.
-    spin = 0.0
-    for w in range(N_WHEELS):
-        spin += c.drive_share[w] * st.omega[i, w]
-    available = min(c.max_drive_torque, c.max_power / max(abs(spin), _MIN_POWER_SPIN))
-    if mode == TORQUE_MODE:
-        drive_total = max(u0, 0.0) * available
-        brake_total = max(-u0, 0.0) * c.max_brake_torque
-    else:
-        drive_total = 0.0
-        brake_total = 0.0
+        # Steering actuator, rate limited.
+        if mode == TORQUE_MODE:
+            target = u1
+        else:
+            target = u1 + math.atan2(vy + c.lf * r, max(abs(vx), V_EPS))
+        target = _clip(target, -c.max_steer, c.max_steer)
+        steer = sc[S_STEER, i] + _clip(target - sc[S_STEER, i], -c.max_steer_rate * dt,
+                                    c.max_steer_rate * dt)
+        sc[S_STEER, i] = steer
 
-    cos_steer, sin_steer = math.cos(steer), math.sin(steer)
-    fz = wheel_loads_kernel(mass, st.ax[i], st.ay[i], c)
-    # Generalised forces on (vx, vy, r) and the 3x3 block of the implicit matrix.
-    q0 = -c.drag_area * vx * abs(vx) + mass * r * vy
-    q1 = -mass * r * vx
-    q2 = 0.0
-    k00, k01, k02, k11, k12, k22 = mass / dt, 0.0, 0.0, mass / dt, 0.0, c.yaw_inertia / dt
-    for w in range(N_WHEELS):
-        xw, yw = c.wheel_x[w], c.wheel_y[w]
-        cd, sd = (cos_steer, sin_steer) if w < 2 else (1.0, 0.0)
-        vxb, vyb = vx - r * yw, vy + r * xw
-        vxw, vyw = cd * vxb + sd * vyb, -sd * vxb + cd * vyb
-        vcw = re * st.omega[i, w]
-        load = max(fz[w], 0.0)
-        res = tyre_step_kernel(st.temperature[i, w], st.wear[i, w], st.sliding_work[i, w],
-                               vxw, vyw, vcw, load, t_air, surface, dt, tc)
-        st.temperature[i, w], st.pressure[i, w] = res[0], res[1]
-        st.wear[i, w], st.sliding_work[i, w] = res[2], res[3]
-        fx, fy, f_roll = res[4], res[5], res[6]
-
-        # Damping of the tyre, N per m/s of slip velocity. Laterally, and longitudinally when
-        # the slip velocity could change sign within the substep, the secant F / v_slip (>= 0:
-        # F has the slip's sign), which cannot overshoot zero slip: that is what keeps a
-        # locked wheel from chattering as the car stops. Otherwise, near and past the force
-        # peak, longitudinally the tangent dFx/dvc clipped at 0, so that a wheel past its peak
-        # locks or spins up as fast as it physically does instead of being held back by the
-        # secant's damping.
-        denom = max(abs(vcw), V_EPS)
-        # The small-slip limit C / |vc|, C = 2 c a^2, a^2 = a0^2 Fz / Fz0 (MODEL.md section 2).
-        small_slip = 2.0 * tc.a0 * tc.a0 * (load / tc.fz0) / denom
-        slip_x = vcw - vxw
-        kx = fx / slip_x if abs(slip_x) > _SECANT_MIN_SLIP else tc.cx * small_slip
-        ky = fy / -vyw if abs(vyw) > _SECANT_MIN_SLIP else tc.cy * small_slip
-        kx, ky = max(kx, 0.0), max(ky, 0.0)
-        slip_rate = re * (wheel_torque_estimate(drive_total, brake_total, w, st.omega[i, w], c)
-                          - re * fx) / inertia
-        heading_for_zero = slip_x * slip_rate < 0.0 and abs(slip_x) <= abs(slip_rate) * dt
-        if res[8] >= 1.0 and not heading_for_zero:
-            # Full sliding: Fx = mu_k Fz (vc - vx) / Vs, whose slope in vc is
-            # mu_k Fz vy^2 / Vs^3 plus a friction-falls-with-speed term that is <= 0 and left
-            # out (the clip at 0 would mostly remove it anyway; leaving it out damps a little).
-            vs = res[12]
-            kx = res[7] * load * vyw * vyw / (vs * vs * vs) if vs > 0.0 else 0.0
-        elif res[8] >= _TANGENT_PSI and not heading_for_zero:
-            # Near the peak: a finite difference of the brush force at the same friction
-            # (the friction's fall with slip speed only lowers the slope; left out as above).
-            h = _TANGENT_STEP * denom
-            sx_h, sy_h = theoretical_slip_velocity_kernel(vxw, vyw, vcw + h)
-            fx_h = brush_kernel(sx_h, sy_h, load, surface * tc.mu0, res[7], tc.a0, tc.fz0,
-                                tc.cx, tc.cy)[0]
-            kx = max((fx_h - fx) / h, 0.0)
-
-        # Wheel-frame unit directions as rows of d(v_wheel)/d(vx, vy, r).
-        ax0, ax1, ax2 = cd, sd, -cd * yw + sd * xw
-        ay0, ay1, ay2 = -sd, cd, sd * yw + cd * xw
-        # Rolling resistance opposes the wheel's motion, faded in below V_EPS so that a car at
-        # rest feels none (thesis 2-5).
-        f_x = fx - f_roll * _clip(vxw / V_EPS, -1.0, 1.0)
-        q0 += ax0 * f_x + ay0 * fy
-        q1 += ax1 * f_x + ay1 * fy
-        q2 += ax2 * f_x + ay2 * fy
-        k00 += kx * ax0 * ax0 + ky * ay0 * ay0
-        k01 += kx * ax0 * ax1 + ky * ay0 * ay1
-        k02 += kx * ax0 * ax2 + ky * ay0 * ay2
-        k11 += kx * ax1 * ax1 + ky * ay1 * ay1
-        k12 += kx * ax1 * ax2 + ky * ay1 * ay2
-        k22 += kx * ax2 * ax2 + ky * ay2 * ay2
-
-        drive = drive_total * c.drive_share[w]
-        brake = brake_total * c.brake_share[w]
-        t_net = drive - re * fx
-        fixed = 0.0
-        sign = 0.0
-        if brake > 0.0:
-            if st.omega[i, w] == 0.0:
-                if abs(t_net) <= brake:
-                    fixed = 1.0  # locked: the brake holds the wheel (Coulomb friction)
-                else:
-                    sign = math.copysign(1.0, t_net)
-            else:
-                sign = math.copysign(1.0, st.omega[i, w])
-        w_scr[_QW, w] = t_net - brake * sign
-        w_scr[_D, w] = inertia / dt + kx * re * re
-        w_scr[_INV_D, w] = 1.0 / w_scr[_D, w]
-        w_scr[_GX, w], w_scr[_GY, w], w_scr[_GR, w] = -kx * re * ax0, -kx * re * ax1, -kx * re * ax2
-        w_scr[_FIXED, w], w_scr[_DOMEGA, w], w_scr[_SIGN, w] = fixed, 0.0, sign
-        w_scr[_LOCKED, w] = fixed
-        w_scr[_VXW, w], w_scr[_DRIVE, w], w_scr[_BRAKE, w] = vxw, drive, brake
-        w_scr[_AX0, w], w_scr[_AX1, w], w_scr[_AX2, w] = ax0, ax1, ax2
-        if last:
-            out.fx[i, w], out.fy[i, w], out.fz[i, w] = fx, fy, load
-            out.kappa[i, w] = slip_ratio_kernel(vxw, vcw)
-            out.alpha[i, w] = slip_angle_kernel(vxw, vyw)
-            out.p_slide[i, w] = res[9]
-
-    # Pass 1: wheels free (but locked ones). Then, while a limiter or a stopping brake acts,
-    # those wheels get their spin prescribed and the body is solved again with it; the targets
-    # follow the wheel's speed at the substep's end, which moves with the body's solution, so
-    # this repeats until the prescribed spins settle (a few passes).
-    k = (k00, k01, k02, k11, k12, k22)
-    q = (q0, q1, q2)
-    dvx, dvy, dr = _solve_body(k, q, w_scr)
-    for w in range(N_WHEELS):
-        w_scr[_SOLVED, w] = st.omega[i, w] + _wheel_increment(w_scr, w, dvx, dvy, dr)
-    for _ in range(_LIMITER_PASSES):
-        changed = False
+        # Powertrain: torque limited at low spin, power limited above.
+        spin = 0.0
         for w in range(N_WHEELS):
-            if w_scr[_LOCKED, w] != 0.0:
-                continue
-            omega, solved = st.omega[i, w], w_scr[_SOLVED, w]
-            vxw_end = (w_scr[_VXW, w] + w_scr[_AX0, w] * dvx + w_scr[_AX1, w] * dvy
-                       + w_scr[_AX2, w] * dr)
-            if w_scr[_SIGN, w] != 0.0 and solved * w_scr[_SIGN, w] < 0.0:
-                new = 0.0  # the brake stopped the wheel within the substep
-            else:
-                new = _limit_spin(mode, u0, w, solved, vxw_end, available, c, dt, w_scr)
-            if new != solved:
-                step = new - omega
-                if w_scr[_FIXED, w] == 0.0 or abs(w_scr[_DOMEGA, w] - step) > _SPIN_TOLERANCE:
-                    changed = True
-                w_scr[_FIXED, w], w_scr[_DOMEGA, w] = 1.0, step
-            elif w_scr[_FIXED, w] != 0.0:
-                w_scr[_FIXED, w] = 0.0
-                changed = True
-        if not changed:
-            break
+            spin += c.drive_share[w] * wh[W_OMEGA, i, w]
+        available = min(c.max_drive_torque, c.max_power / max(abs(spin), _MIN_POWER_SPIN))
+        if mode == TORQUE_MODE:
+            drive_total = max(u0, 0.0) * available
+            brake_total = max(-u0, 0.0) * c.max_brake_torque
+        else:
+            drive_total = 0.0
+            brake_total = 0.0
+
+        cos_steer, sin_steer = math.cos(steer), math.sin(steer)
+        fz = wheel_loads_kernel(mass, sc[S_AX, i], sc[S_AY, i], c)
+        # Generalised forces on (vx, vy, r) and the 3x3 block of the implicit matrix.
+        q0 = -c.drag_area * vx * abs(vx) + mass * r * vy
+        q1 = -mass * r * vx
+        q2 = 0.0
+        k00, k01, k02, k11, k12, k22 = mass / dt, 0.0, 0.0, mass / dt, 0.0, c.yaw_inertia / dt
+        for w in range(N_WHEELS):
+            xw, yw = c.wheel_x[w], c.wheel_y[w]
+            cd, sd = (cos_steer, sin_steer) if w < 2 else (1.0, 0.0)
+            vxb, vyb = vx - r * yw, vy + r * xw
+            vxw, vyw = cd * vxb + sd * vyb, -sd * vxb + cd * vyb
+            vcw = re * wh[W_OMEGA, i, w]
+            load = max(fz[w], 0.0)
+            res = tyre_step_kernel(wh[W_TEMPERATURE, i, w], wh[W_WEAR, i, w],
+                                   wh[W_SLIDING_WORK, i, w], vxw, vyw, vcw, load, t_air, surface,
+                                   dt, tc)
+            wh[W_TEMPERATURE, i, w], wh[W_PRESSURE, i, w] = res[0], res[1]
+            wh[W_WEAR, i, w], wh[W_SLIDING_WORK, i, w] = res[2], res[3]
+            fx, fy, f_roll = res[4], res[5], res[6]
+
+            # Damping of the tyre, N per m/s of slip velocity. Laterally, and longitudinally when
+            # the slip velocity could change sign within the substep, the secant F / v_slip (>= 0:
+            # F has the slip's sign), which cannot overshoot zero slip: that is what keeps a
+            # locked wheel from chattering as the car stops. Otherwise, near and past the force
+            # peak, longitudinally the tangent dFx/dvc clipped at 0, so that a wheel past its peak
+            # locks or spins up as fast as it physically does instead of being held back by the
+            # secant's damping.
+            denom = max(abs(vcw), V_EPS)
+            # The small-slip limit C / |vc|, C = 2 c a^2, a^2 = a0^2 Fz / Fz0 (MODEL.md section 2).
+            small_slip = 2.0 * tc.a0 * tc.a0 * (load / tc.fz0) / denom
+            slip_x = vcw - vxw
+            kx = fx / slip_x if abs(slip_x) > _SECANT_MIN_SLIP else tc.cx * small_slip
+            ky = fy / -vyw if abs(vyw) > _SECANT_MIN_SLIP else tc.cy * small_slip
+            kx, ky = max(kx, 0.0), max(ky, 0.0)
+            torque = wheel_torque_estimate(drive_total, brake_total, w, wh[W_OMEGA, i, w], c)
+            slip_rate = re * (torque - re * fx) / inertia
+            heading_for_zero = slip_x * slip_rate < 0.0 and abs(slip_x) <= abs(slip_rate) * dt
+            if res[8] >= 1.0 and not heading_for_zero:
+                # Full sliding: Fx = mu_k Fz (vc - vx) / Vs, whose slope in vc is
+                # mu_k Fz vy^2 / Vs^3 plus a friction-falls-with-speed term that is <= 0 and left
+                # out (the clip at 0 would mostly remove it anyway; leaving it out damps a little).
+                vs = res[12]
+                kx = res[7] * load * vyw * vyw / (vs * vs * vs) if vs > 0.0 else 0.0
+            elif res[8] >= _TANGENT_PSI and not heading_for_zero:
+                # Near the peak: a finite difference of the brush force at the same friction
+                # (the friction's fall with slip speed only lowers the slope; left out as above).
+                h = _TANGENT_STEP * denom
+                sx_h, sy_h = theoretical_slip_velocity_kernel(vxw, vyw, vcw + h)
+                fx_h = brush_kernel(sx_h, sy_h, load, surface * tc.mu0, res[7], tc.a0, tc.fz0,
+                                    tc.cx, tc.cy)[0]
+                kx = max((fx_h - fx) / h, 0.0)
+
+            # Wheel-frame unit directions as rows of d(v_wheel)/d(vx, vy, r).
+            ax0, ax1, ax2 = cd, sd, -cd * yw + sd * xw
+            ay0, ay1, ay2 = -sd, cd, sd * yw + cd * xw
+            # Rolling resistance opposes the wheel's motion, faded in below V_EPS so that a car at
+            # rest feels none (thesis 2-5).
+            f_x = fx - f_roll * _clip(vxw / V_EPS, -1.0, 1.0)
+            q0 += ax0 * f_x + ay0 * fy
+            q1 += ax1 * f_x + ay1 * fy
+            q2 += ax2 * f_x + ay2 * fy
+            k00 += kx * ax0 * ax0 + ky * ay0 * ay0
+            k01 += kx * ax0 * ax1 + ky * ay0 * ay1
+            k02 += kx * ax0 * ax2 + ky * ay0 * ay2
+            k11 += kx * ax1 * ax1 + ky * ay1 * ay1
+            k12 += kx * ax1 * ax2 + ky * ay1 * ay2
+            k22 += kx * ax2 * ax2 + ky * ay2 * ay2
+
+            drive = drive_total * c.drive_share[w]
+            brake = brake_total * c.brake_share[w]
+            t_net = drive - re * fx
+            fixed = 0.0
+            sign = 0.0
+            if brake > 0.0:
+                if wh[W_OMEGA, i, w] == 0.0:
+                    if abs(t_net) <= brake:
+                        fixed = 1.0  # locked: the brake holds the wheel (Coulomb friction)
+                    else:
+                        sign = math.copysign(1.0, t_net)
+                else:
+                    sign = math.copysign(1.0, wh[W_OMEGA, i, w])
+            w_scr[_QW, w] = t_net - brake * sign
+            w_scr[_D, w] = inertia / dt + kx * re * re
+            w_scr[_INV_D, w] = 1.0 / w_scr[_D, w]
+            coupling = -kx * re
+            w_scr[_GX, w] = coupling * ax0
+            w_scr[_GY, w] = coupling * ax1
+            w_scr[_GR, w] = coupling * ax2
+            w_scr[_FIXED, w], w_scr[_DOMEGA, w], w_scr[_SIGN, w] = fixed, 0.0, sign
+            w_scr[_LOCKED, w] = fixed
+            w_scr[_VXW, w], w_scr[_DRIVE, w], w_scr[_BRAKE, w] = vxw, drive, brake
+            w_scr[_AX0, w], w_scr[_AX1, w], w_scr[_AX2, w] = ax0, ax1, ax2
+            if last:
+                ob[O_FX, i, w], ob[O_FY, i, w], ob[O_FZ, i, w] = fx, fy, load
+                ob[O_KAPPA, i, w] = slip_ratio_kernel(vxw, vcw)
+                ob[O_ALPHA, i, w] = slip_angle_kernel(vxw, vyw)
+                ob[O_P_SLIDE, i, w] = res[9]
+
+        # Pass 1: wheels free (but locked ones). Then, while a limiter or a stopping brake acts,
+        # those wheels get their spin prescribed and the body is solved again with it; the targets
+        # follow the wheel's speed at the substep's end, which moves with the body's solution, so
+        # this repeats until the prescribed spins settle (a few passes).
+        k = (k00, k01, k02, k11, k12, k22)
+        q = (q0, q1, q2)
         dvx, dvy, dr = _solve_body(k, q, w_scr)
+        for w in range(N_WHEELS):
+            w_scr[_SOLVED, w] = wh[W_OMEGA, i, w] + _wheel_increment(w_scr, w, dvx, dvy, dr)
+        for _ in range(_LIMITER_PASSES):
+            changed = False
+            for w in range(N_WHEELS):
+                if w_scr[_LOCKED, w] != 0.0:
+                    continue
+                omega, solved = wh[W_OMEGA, i, w], w_scr[_SOLVED, w]
+                vxw_end = (w_scr[_VXW, w] + w_scr[_AX0, w] * dvx + w_scr[_AX1, w] * dvy
+                           + w_scr[_AX2, w] * dr)
+                if w_scr[_SIGN, w] != 0.0 and solved * w_scr[_SIGN, w] < 0.0:
+                    new = 0.0  # the brake stopped the wheel within the substep
+                else:
+                    new = _limit_spin(mode, u0, w, solved, vxw_end, available, c, dt, w_scr)
+                if new != solved:
+                    step = new - omega
+                    if w_scr[_FIXED, w] == 0.0 or abs(w_scr[_DOMEGA, w] - step) > _SPIN_TOLERANCE:
+                        changed = True
+                    w_scr[_FIXED, w], w_scr[_DOMEGA, w] = 1.0, step
+                elif w_scr[_FIXED, w] != 0.0:
+                    w_scr[_FIXED, w] = 0.0
+                    changed = True
+            if not changed:
+                break
+            dvx, dvy, dr = _solve_body(k, q, w_scr)
 
-    energy = 0.0
-    for w in range(N_WHEELS):
-        domega = _wheel_increment(w_scr, w, dvx, dvy, dr)
-        # Torque the wheel received beyond its commanded torque: what the limiter, the holding
-        # brake or the slip controller applied (the wheel's row of the implicit system).
-        extra = 0.0
-        if w_scr[_FIXED, w] != 0.0:
-            extra = (w_scr[_D, w] * domega + w_scr[_GX, w] * dvx + w_scr[_GY, w] * dvy
-                     + w_scr[_GR, w] * dr - w_scr[_QW, w])
-        new = st.omega[i, w] + domega
-        st.omega[i, w] = new
-        commanded = w_scr[_DRIVE, w] - w_scr[_BRAKE, w] * w_scr[_SIGN, w]
-        applied = commanded + extra
-        if last:
-            # Torque along the spin drives, against it brakes.
-            along = applied if new >= 0.0 else -applied
-            out.drive_torque[i, w] = max(along, 0.0)
-            out.brake_torque[i, w] = max(-along, 0.0)
-        energy += max(applied * new, 0.0) * dt
-    st.drive_energy[i] += energy
+        energy = 0.0
+        for w in range(N_WHEELS):
+            domega = _wheel_increment(w_scr, w, dvx, dvy, dr)
+            # Torque the wheel received beyond its commanded torque: what the limiter, the holding
+            # brake or the slip controller applied (the wheel's row of the implicit system).
+            extra = 0.0
+            if w_scr[_FIXED, w] != 0.0:
+                extra = (w_scr[_D, w] * domega + w_scr[_GX, w] * dvx + w_scr[_GY, w] * dvy
+                         + w_scr[_GR, w] * dr - w_scr[_QW, w])
+            new = wh[W_OMEGA, i, w] + domega
+            wh[W_OMEGA, i, w] = new
+            commanded = w_scr[_DRIVE, w] - w_scr[_BRAKE, w] * w_scr[_SIGN, w]
+            applied = commanded + extra
+            if last:
+                # Torque along the spin drives, against it brakes.
+                along = applied if new >= 0.0 else -applied
+                ob[O_DRIVE_TORQUE, i, w] = max(along, 0.0)
+                ob[O_BRAKE_TORQUE, i, w] = max(-along, 0.0)
+            energy += max(applied * new, 0.0) * dt
+        sc[S_DRIVE_ENERGY, i] += energy
 
-    # Accelerations felt by the suspension (body frame, centripetal terms included), lagged.
-    st.ax[i] += lag * (dvx / dt - r * vy - st.ax[i])
-    st.ay[i] += lag * (dvy / dt + r * vx - st.ay[i])
+        # Accelerations felt by the suspension (body frame, centripetal terms included), lagged.
+        sc[S_AX, i] += lag * (dvx / dt - r * vy - sc[S_AX, i])
+        sc[S_AY, i] += lag * (dvy / dt + r * vx - sc[S_AY, i])
 
-    vx, vy, r = vx + dvx, vy + dvy, r + dr
-    st.vx[i], st.vy[i], st.yaw_rate[i] = vx, vy, r
-    yaw = st.yaw[i] + r * dt
-    st.yaw[i] = yaw
-    st.x[i] += (vx * math.cos(yaw) - vy * math.sin(yaw)) * dt
-    st.y[i] += (vx * math.sin(yaw) + vy * math.cos(yaw)) * dt
-
-
-@kernel
-def advance_cars(st, out, mode, u0, u1, mass, t_air, surface, c, tc, dt, n_substeps):
-    """Advance every car of ``st`` by ``n_substeps`` substeps of ``dt`` seconds, in place.
-
-    ``c`` and ``tc`` are the :class:`VehicleConsts` and
-    :class:`~tyrewear_gym.physics.TyreConsts`; ``out`` receives the last substep's forces.
-    """
-    w_scr = np.empty((_N_SCRATCH, N_WHEELS))
-    lag = 1.0 - math.exp(-dt / c.load_transfer_time)
-    for i in range(st.x.shape[0]):
-        for k in range(n_substeps):
-            _substep(st, out, i, mode, u0[i], u1[i], mass[i], t_air[i], surface[i], c, tc, dt,
-                     lag, k == n_substeps - 1, w_scr)
+        vx, vy, r = vx + dvx, vy + dvy, r + dr
+        sc[S_VX, i], sc[S_VY, i], sc[S_YAW_RATE, i] = vx, vy, r
+        yaw = sc[S_YAW, i] + r * dt
+        sc[S_YAW, i] = yaw
+        sc[S_X, i] += (vx * math.cos(yaw) - vy * math.sin(yaw)) * dt
+        sc[S_Y, i] += (vx * math.sin(yaw) + vy * math.cos(yaw)) * dt
 
 
 @kernel
 def step_cars_kernel(scalars, wheels, outputs, mode, u0, u1, mass, t_air, surface, vehicle,
                      tyre, dt, n_substeps):
-    """:func:`advance_cars` on a state's buffers (:attr:`VehicleState.buffers`,
-    :attr:`VehicleOutputs.buffer`), with the constants as *plain* tuples: numba takes two
-    arrays and plain tuples several times faster than fifteen arrays and named tuples, which
-    matters to a single car's step."""
-    advance_cars(state_view(scalars, wheels), outputs_view(outputs), mode, u0, u1, mass, t_air,
-                 surface, VehicleConsts(*vehicle), TyreConsts(*tyre), dt, n_substeps)
+    """Advance every car of the state buffers (:attr:`VehicleState.buffers`) by ``n_substeps``
+    substeps of ``dt`` seconds, in place; ``outputs`` (:attr:`VehicleOutputs.buffer`) receives
+    the last substep's forces.
+
+    The constants come as *plain* tuples (of :class:`VehicleConsts` and
+    :class:`~tyrewear_gym.physics.TyreConsts`), and the state as its buffers, indexed by row:
+    numba unboxes two arrays and plain tuples several times faster than fifteen arrays and
+    named tuples, which matters to a single car's step, and it reference-counts every array of
+    a tuple of views each time the tuple is passed on, which cost a third of the batched step.
+    """
+    c, tc = VehicleConsts(*vehicle), TyreConsts(*tyre)
+    w_scr = np.empty((_N_SCRATCH, N_WHEELS))
+    lag = 1.0 - math.exp(-dt / c.load_transfer_time)
+    for i in range(scalars.shape[1]):
+        _advance_car(scalars, wheels, outputs, i, mode, u0[i], u1[i], mass[i], t_air[i],
+                     surface[i], c, tc, dt, lag, n_substeps, w_scr)
 
 
 def step_cars(state: VehicleState, outputs: VehicleOutputs, params: VehicleParams,

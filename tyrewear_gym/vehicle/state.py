@@ -7,7 +7,6 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._jit import kernel
 from ..physics import gauge_pressure
 from .params import N_WHEELS, VehicleParams
 
@@ -15,6 +14,18 @@ from .params import N_WHEELS, VehicleParams
 SCALAR_FIELDS: tuple[str, ...] = ("x", "y", "yaw", "vx", "vy", "yaw_rate", "steer", "ax", "ay",
                                   "drive_energy")
 WHEEL_FIELDS: tuple[str, ...] = ("omega", "temperature", "pressure", "wear", "sliding_work")
+#: What the tyres did in the last substep (the fields of :class:`VehicleOutputs`).
+OUTPUT_FIELDS: tuple[str, ...] = ("fx", "fy", "fz", "kappa", "alpha", "p_slide", "drive_torque",
+                                  "brake_torque")
+
+# Rows of the buffers, for compiled code, which indexes ``scalars[S_VX, i]`` or
+# ``wheels[W_OMEGA, i, w]`` rather than go through tuples of views: numba reference-counts every
+# array of a tuple each time the tuple is passed on, which cost a third of the batched step.
+(S_X, S_Y, S_YAW, S_VX, S_VY, S_YAW_RATE, S_STEER, S_AX, S_AY,
+ S_DRIVE_ENERGY) = range(len(SCALAR_FIELDS))
+W_OMEGA, W_TEMPERATURE, W_PRESSURE, W_WEAR, W_SLIDING_WORK = range(len(WHEEL_FIELDS))
+(O_FX, O_FY, O_FZ, O_KAPPA, O_ALPHA, O_P_SLIDE, O_DRIVE_TORQUE,
+ O_BRAKE_TORQUE) = range(len(OUTPUT_FIELDS))
 
 
 class VehicleState(NamedTuple):
@@ -118,21 +129,6 @@ class VehicleOutputs(NamedTuple):
 
     def __reduce__(self) -> tuple:
         return (VehicleOutputs.from_buffer, (self.buffer,))
-
-
-@kernel
-def state_view(scalars: np.ndarray, wheels: np.ndarray) -> VehicleState:
-    """The :class:`VehicleState` whose fields are the rows of its two buffers (compiled)."""
-    return VehicleState(scalars[0], scalars[1], scalars[2], scalars[3], scalars[4], scalars[5],
-                        scalars[6], scalars[7], scalars[8], scalars[9], wheels[0], wheels[1],
-                        wheels[2], wheels[3], wheels[4])
-
-
-@kernel
-def outputs_view(buffer: np.ndarray) -> VehicleOutputs:
-    """The :class:`VehicleOutputs` whose fields are the rows of its buffer (compiled)."""
-    return VehicleOutputs(buffer[0], buffer[1], buffer[2], buffer[3], buffer[4], buffer[5],
-                          buffer[6], buffer[7])
 
 
 def initial_state(n: int, params: VehicleParams, speed: ArrayLike = 0.0, x: ArrayLike = 0.0,
