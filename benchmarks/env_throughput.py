@@ -1,6 +1,6 @@
 """Steps per second of the environments, against CartPole-v1 in the same process.
 
-    python benchmarks/env_throughput.py [--steps N] [--route NAME]
+    python benchmarks/env_throughput.py [--steps N] [--route NAME] [--repeats K]
 
 Prints, for random actions on the default route: ``TyreWearEnv`` through ``gymnasium.make``
 (the way users make it, with Gymnasium's checker and order wrappers), ``TyreWearVectorEnv`` at
@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from collections.abc import Callable
 
 # One core, as the goals are stated: numba and numpy's BLAS must not spread out.
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
@@ -28,45 +29,48 @@ from tyrewear_gym.envs import TyreWearVectorEnv  # noqa: E402
 VECTOR_SIZES = (1, 64, 1024, 4096)
 #: Car-steps of each vector-env measurement (at least a few steps of the batch).
 VECTOR_CAR_STEPS = 200_000
-#: The substeps of the comparison row (the default, EnvConfig.n_substeps, is 5).
+#: The substeps of the comparison row (the default is EnvConfig.n_substeps).
 MORE_SUBSTEPS = 10
 
 
-def single_env_rate(env_id: str, steps: int, seed: int = 0, **kwargs: object) -> float:
-    """Steps per second of one environment under uniformly random actions (resets included)."""
+def single_env_rate(env_id: str, steps: int, repeats: int, seed: int = 0,
+                    **kwargs: object) -> float:
+    """Steps per second of one environment under uniformly random actions (resets included),
+    the best of ``repeats`` runs of ``steps`` steps."""
     env = gym.make(env_id, **kwargs)
     env.reset(seed=seed)
     env.action_space.seed(seed)
     actions = [env.action_space.sample() for _ in range(steps)]
-    for a in actions[:100]:  # warm-up: compiled code loaded, caches hot
-        _, _, term, trunc, _ = env.step(a)
-        if term or trunc:
-            env.reset()
-    start = time.perf_counter()
-    for a in actions:
-        _, _, term, trunc, _ = env.step(a)
-        if term or trunc:
-            env.reset()
-    rate = steps / (time.perf_counter() - start)
+
+    def run(batch: list) -> None:
+        for a in batch:
+            _, _, term, trunc, _ = env.step(a)
+            if term or trunc:
+                env.reset()
+
+    run(actions[:100])  # warm-up: compiled code loaded, caches hot
+    rate = max(steps / _timed(run, actions) for _ in range(repeats))
     env.close()
     return rate
 
 
-def vector_env_rate(n: int, route: str, seed: int = 0,
+def vector_env_rate(n: int, route: str, repeats: int, seed: int = 0,
                     n_substeps: int | None = None) -> tuple[float, float]:
-    """Car-steps per second of the batched env at ``n`` cars, and bytes of state per car."""
+    """Car-steps per second of the batched env at ``n`` cars (the best of ``repeats`` runs),
+    and bytes of state per car."""
     kwargs = {} if n_substeps is None else {"n_substeps": n_substeps}
     env = TyreWearVectorEnv(num_envs=n, route=route, **kwargs)
     env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     steps = max(VECTOR_CAR_STEPS // n, 5)
-    actions = rng.uniform(-1, 1, size=(steps + 2, n, 2)).astype(np.float32)
-    env.step(actions[0])
-    env.step(actions[1])
-    start = time.perf_counter()
-    for a in actions[2:]:
-        env.step(a)
-    rate = steps * n / (time.perf_counter() - start)
+
+    def run(batch: np.ndarray) -> None:
+        for a in batch:
+            env.step(a)
+
+    run(rng.uniform(-1, 1, size=(2, n, 2)).astype(np.float32))  # warm-up
+    rate = max(steps * n / _timed(run, rng.uniform(-1, 1, size=(steps, n, 2)).astype(np.float32))
+               for _ in range(repeats))
     b = env.batch
     state_bytes = (sum(x.nbytes for x in b.state.buffers) + b.outputs.buffer.nbytes
                    + b._cars.nbytes + b._flags.nbytes + b._tyre_rows.nbytes + b.hint.nbytes
@@ -74,29 +78,44 @@ def vector_env_rate(n: int, route: str, seed: int = 0,
     return rate, state_bytes / n
 
 
+def _timed(run: Callable[[object], None], batch: object) -> float:
+    """Seconds ``run(batch)`` takes."""
+    start = time.perf_counter()
+    run(batch)
+    return time.perf_counter() - start
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20_000, help="steps per single-env run")
     parser.add_argument("--route", default="country", help="route of TyreWearEnv")
+    parser.add_argument("--repeats", type=int, default=3,
+                        help="timed runs of each measurement; the best is reported (as timeit "
+                             "does: slower runs measure the machine's other work)")
     args = parser.parse_args()
+    if args.steps < 1 or args.repeats < 1:
+        parser.error(f"--steps {args.steps} and --repeats {args.repeats}: expected >= 1")
+    repeats = args.repeats
 
-    cartpole = single_env_rate("CartPole-v1", args.steps)
+    cartpole = single_env_rate("CartPole-v1", args.steps, repeats)
     rows = [("CartPole-v1 (baseline)", cartpole, "steps/s")]
     rows.append((f"TyreWearEnv ({args.route})",
-                 single_env_rate("TyreWear-v0", args.steps, route=args.route), "steps/s"))
+                 single_env_rate("TyreWear-v0", args.steps, repeats, route=args.route),
+                 "steps/s"))
     memory = {}
     for n in VECTOR_SIZES:
-        rate, per_car = vector_env_rate(n, args.route)
+        rate, per_car = vector_env_rate(n, args.route, repeats)
         memory[n] = per_car
         rows.append((f"TyreWearVectorEnv x {n}", rate, "car-steps/s"))
     # The vehicle's substeps set the cost of a car-step; twice as many, for comparison.
     n = VECTOR_SIZES[-1]
-    rows.append((f"  x {n}, n_substeps={MORE_SUBSTEPS}",
-                 vector_env_rate(n, args.route, n_substeps=MORE_SUBSTEPS)[0], "car-steps/s"))
+    more_rate = vector_env_rate(n, args.route, repeats, n_substeps=MORE_SUBSTEPS)[0]
+    rows.append((f"  x {n}, n_substeps={MORE_SUBSTEPS}", more_rate, "car-steps/s"))
     print(f"{'environment':<28} {'rate':>12}  {'unit':<12} {'ratio to CartPole':>18}")
     for name, rate, unit in rows:
         print(f"{name:<28} {rate:>12,.0f}  {unit:<12} {rate / cartpole:>18.3f}")
     print(f"memory per car (batched state, 4096 cars): {memory[VECTOR_SIZES[-1]] / 1024:.2f} KiB")
+    print("where a car-step's time goes: python benchmarks/step_breakdown.py")
 
 
 if __name__ == "__main__":

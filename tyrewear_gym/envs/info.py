@@ -10,16 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from ..vehicle.state import SCALAR_FIELDS, WHEEL_FIELDS, VehicleOutputs
-from .core import MM3_PER_M3, REWARD_TERMS, CarBatch, Cars
-
-_VX, _ENERGY = SCALAR_FIELDS.index("vx"), SCALAR_FIELDS.index("drive_energy")
-_TEMPERATURE, _PRESSURE, _WEAR = (WHEEL_FIELDS.index(f)
-                                  for f in ("temperature", "pressure", "wear"))
-_KAPPA, _ALPHA, _FX, _FY, _FZ = (VehicleOutputs._fields.index(f)
-                                 for f in ("kappa", "alpha", "fx", "fy", "fz"))
-_PROGRESS, _TIME, _OFFSET, _T_AIR = (Cars._fields.index(f)
-                                     for f in ("progress", "time", "offset", "t_air"))
+from ..vehicle import state as vs
+from .core import C_OFFSET, C_PROGRESS, C_T_AIR, C_TIME, MM3_PER_M3, REWARD_TERMS, CarBatch
 
 
 def _info(scalars: np.ndarray, wheels: np.ndarray, outputs: np.ndarray, cars: np.ndarray,
@@ -27,22 +19,22 @@ def _info(scalars: np.ndarray, wheels: np.ndarray, outputs: np.ndarray, cars: np
           success: np.ndarray) -> dict[str, Any]:
     """The info from one car's (or every car's) copied rows; leading axes carry through."""
     return {
-        "distance": cars[_PROGRESS],
-        "speed": scalars[_VX],
-        "time": cars[_TIME],
-        "temperature": wheels[_TEMPERATURE],
-        "pressure": wheels[_PRESSURE],
-        "slip_ratio": outputs[_KAPPA],
-        "slip_angle": outputs[_ALPHA],
-        "fx": outputs[_FX],
-        "fy": outputs[_FY],
-        "fz": outputs[_FZ],
-        "wear_mm3": wheels[_WEAR] * MM3_PER_M3,
+        "distance": cars[C_PROGRESS],
+        "speed": scalars[vs.S_VX],
+        "time": cars[C_TIME],
+        "temperature": wheels[vs.W_TEMPERATURE],
+        "pressure": wheels[vs.W_PRESSURE],
+        "slip_ratio": outputs[vs.O_KAPPA],
+        "slip_angle": outputs[vs.O_ALPHA],
+        "fx": outputs[vs.O_FX],
+        "fy": outputs[vs.O_FY],
+        "fz": outputs[vs.O_FZ],
+        "wear_mm3": wheels[vs.W_WEAR] * MM3_PER_M3,
         "wear_rate_mm3_per_km": wear_rate,
         "tyre_life_km": life,
-        "lateral_offset": cars[_OFFSET],
-        "energy_J": scalars[_ENERGY],
-        "air_temperature": cars[_T_AIR],
+        "lateral_offset": cars[C_OFFSET],
+        "energy_J": scalars[vs.S_DRIVE_ENERGY],
+        "air_temperature": cars[C_T_AIR],
         "reward_terms": {name: terms[..., j] for j, name in enumerate(REWARD_TERMS)},
         "is_success": success,
     }
