@@ -31,7 +31,7 @@ import numpy as np  # noqa: E402
 
 from tyrewear_gym.envs import TyreWearVectorEnv  # noqa: E402
 from tyrewear_gym.envs.core import CarBatch  # noqa: E402
-from tyrewear_gym.vehicle import DEFAULT_SUBSTEPS, step_cars  # noqa: E402
+from tyrewear_gym.vehicle import step_cars  # noqa: E402
 
 #: Steps driven before the state is kept, and steps of each timed run.
 WARMUP_STEPS = 20
@@ -49,9 +49,13 @@ class _Runs:
             env.step(rng.uniform(-1, 1, size=(n, 2)))
         self.kept: CarBatch = copy.deepcopy(env.batch)
         self.actions = rng.uniform(-1, 1, size=(TIMED_STEPS, n, 2))
-        # The physical controls the environment makes of the actions (torque mode).
-        self.u0 = np.clip(self.actions[..., 0], -1.0, 1.0)
-        self.u1 = np.clip(self.actions[..., 1], -1.0, 1.0) * self.kept.config.vehicle.max_steer
+        # The physical controls the environment makes of the actions, step by step, for the
+        # vehicle alone (this first run also loads the compiled code before any timing).
+        probe = copy.deepcopy(self.kept)
+        self.controls = []
+        for a in self.actions:
+            probe.step(a)
+            self.controls.append((probe.cars.u0.copy(), probe.cars.u1.copy()))
 
     def env_steps(self, batch: CarBatch) -> None:
         """The environment's steps."""
@@ -61,7 +65,7 @@ class _Runs:
     def vehicle_steps(self, batch: CarBatch, n_substeps: int) -> None:
         """The same steps of the vehicle alone."""
         cfg, cars = batch.config, batch.cars
-        for u0, u1 in zip(self.u0, self.u1):
+        for u0, u1 in self.controls:
             step_cars(batch.state, batch.outputs, cfg.vehicle, u0, u1, mass=cars.mass,
                       t_air=cars.t_air, surface=cars.surface, duration=cfg.control_period,
                       n_substeps=n_substeps)
@@ -88,16 +92,15 @@ def main() -> None:
         parser.error(f"--cars {args.cars} and --repeats {args.repeats}: expected >= 1")
 
     runs = _Runs(args.cars, args.route)
-    if runs.kept.config.n_substeps != DEFAULT_SUBSTEPS:
-        raise RuntimeError("the environment's default substeps differ from the vehicle's")
+    substeps = runs.kept.config.n_substeps
     per_car_step = 1e6 / (TIMED_STEPS * args.cars)
     whole = runs.best_seconds(runs.env_steps, args.repeats) * per_car_step
-    vehicle = runs.best_seconds(partial(runs.vehicle_steps, n_substeps=DEFAULT_SUBSTEPS),
+    vehicle = runs.best_seconds(partial(runs.vehicle_steps, n_substeps=substeps),
                                 args.repeats) * per_car_step
     rows = [
-        (f"environment step ({DEFAULT_SUBSTEPS} vehicle substeps)", whole),
-        (f"  vehicle alone, {DEFAULT_SUBSTEPS} substeps", vehicle),
-        ("    one substep, on average", vehicle / DEFAULT_SUBSTEPS),
+        (f"environment step ({substeps} vehicle substeps)", whole),
+        (f"  vehicle alone, {substeps} substeps", vehicle),
+        ("    one substep, on average", vehicle / substeps),
         ("  the rest: projection, reward, observation", whole - vehicle),
     ]
     print(f"{args.cars} cars on {args.route}, random actions, best of {args.repeats}")

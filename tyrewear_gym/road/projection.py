@@ -223,8 +223,8 @@ def project_point(ra, x, y, hint):
     h1 = ra.table[R_HEADING, i + 1]
     nx = -((1.0 - t) * math.sin(h0) + t * math.sin(h1))
     ny = (1.0 - t) * math.cos(h0) + t * math.cos(h1)
-    rx = x - (ra.table[R_X, i] + t * (ra.table[R_X, i + 1] - ra.table[R_X, i]))
-    ry = y - (ra.table[R_Y, i] + t * (ra.table[R_Y, i + 1] - ra.table[R_Y, i]))
+    rx = x - _lerp(ra.table, R_X, i, t)
+    ry = y - _lerp(ra.table, R_Y, i, t)
     bulge = 0.5 * _lerp(ra.table, R_CURVATURE, i, t) * ra.ds * ra.ds * t * (1.0 - t)
     offset = (rx * nx + ry * ny) / math.sqrt(nx * nx + ny * ny) + bulge
 
