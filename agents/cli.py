@@ -54,6 +54,8 @@ def resume_conflicts(args: argparse.Namespace) -> list[str]:
     for flag, name in (("--config", "config"), ("--force", "force")):
         if getattr(args, name):
             conflicts.append(f"{flag} cannot go with --resume")
+    if args.no_residual and cfg.residual:
+        conflicts.append("--no-residual differs from the run's residual=True")
     for flag, name in _RUN_FLAGS:
         given = getattr(args, name)
         run_value = hp_entry.get("n_envs") if name == "n_envs" else getattr(cfg, name)
@@ -104,6 +106,9 @@ def _train_parser() -> argparse.ArgumentParser:
                    help=f"env steps between evaluations (default {d.eval_freq})")
     p.add_argument("--eval-episodes", type=int, default=None,
                    help=f"episodes per evaluation (default {d.eval_episodes})")
+    p.add_argument("--no-residual", action="store_true",
+                   help="train a policy that drives alone, without CruiseController inside it "
+                   "(hyperparameters: agents/hyperparams/<algo>_plain.yml)")
     p.add_argument("--no-progress-bar", action="store_true", help="hide the progress bar")
     p.add_argument("--resume", type=Path, default=None, metavar="RUN_DIR",
                    help="continue an interrupted run from its last checkpoint")
@@ -133,6 +138,8 @@ def build_train_config(args: argparse.Namespace) -> TrainConfig:
                                          **parse_key_values(args.hyperparams, "--hyperparams")}
     if args.no_progress_bar:
         data["progress_bar"] = False
+    if args.no_residual:
+        data["residual"] = False
     if "out" not in data:
         data["out"] = f"runs/{data.get('algo', 'ppo')}_{data.get('route', 'country')}"
     cfg = TrainConfig.from_dict(data, source=str(args.config or "flags"))

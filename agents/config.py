@@ -344,6 +344,10 @@ def _residual(wrappers: Any, source: str) -> ResidualConfig | None:
     return residual
 
 
+#: Suffix of the hyperparameter files of policies that drive alone (``train.py --no-residual``).
+PLAIN_SUFFIX = "_plain"
+
+
 def load_hyperparams(algo: str, path: str | Path | None = None,
                      env_id: str = tyrewear_gym.ENV_ID) -> Hyperparams:
     """The ``env_id`` entry of ``path`` (default ``agents/hyperparams/<algo>.yml``)."""
@@ -394,7 +398,10 @@ class TrainConfig:
     eval_route: route of the evaluation env (None: ``route``). hyperparams_file: YAML file
     (None: ``agents/hyperparams/<algo>.yml``). hyperparams_overrides: zoo keys replacing the
     file's. progress_bar: show tqdm's bar. torch_threads: 1 (no faster with 2 on small
-    networks, and it leaves a core to the simulation).
+    networks, and it leaves a core to the simulation). residual: False (``--no-residual``)
+    trains a policy that drives alone, with no controller inside it, on the hyperparameters of
+    ``agents/hyperparams/<algo>_plain.yml`` (stable-baselines3's defaults) unless
+    ``hyperparams_file`` names others; a file that wraps a controller is then refused.
     """
 
     algo: str = "ppo"
@@ -413,6 +420,7 @@ class TrainConfig:
     hyperparams_overrides: dict[str, Any] = dataclasses.field(default_factory=dict)
     progress_bar: bool = True
     torch_threads: int = 1
+    residual: bool = True
 
     def __post_init__(self) -> None:
         if self.algo not in ALGORITHMS:
@@ -433,6 +441,9 @@ class TrainConfig:
             integer("seed", self.seed, ge=0)
         except (TypeError, ValueError) as exc:
             raise ConfigError(str(exc)) from None
+        for name in ("residual", "progress_bar"):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(f"{name}={getattr(self, name)!r}: expected true or false")
         if "route" in self.env_kwargs:
             raise ConfigError("env_kwargs: set the route with --route, not route=")
         try:  # the environment's own validation, now rather than after the networks are built
@@ -442,7 +453,18 @@ class TrainConfig:
 
     def hyperparams(self) -> Hyperparams:
         """The algorithm's hyperparameters with this run's overrides and n_envs applied."""
-        base = load_hyperparams(self.algo, self.hyperparams_file)
+        path = self.hyperparams_file
+        if path is None and not self.residual:
+            path = HYPERPARAMS_DIR / f"{self.algo}{PLAIN_SUFFIX}.yml"
+            if not path.is_file():
+                plain = sorted(p.stem.removesuffix(PLAIN_SUFFIX)
+                               for p in HYPERPARAMS_DIR.glob(f"*{PLAIN_SUFFIX}.yml"))
+                raise ConfigError(f"--no-residual with algo={self.algo!r}: no {path.name}; "
+                                  f"plain hyperparameters exist for {', '.join(plain)}")
+        base = load_hyperparams(self.algo, path)
+        if not self.residual and base.residual is not None:
+            raise ConfigError(f"--no-residual: {path} wraps the policy around a controller "
+                              "(env_wrapper); expected a file without one")
         if not self.hyperparams_overrides and self.n_envs is None:
             return base
         entry = base.to_yaml_dict()

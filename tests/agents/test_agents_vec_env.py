@@ -8,8 +8,10 @@ import pytest
 from agents.vec_env import BatchedVecEnv, EpisodeMetrics, make_vec_env
 
 # Randomised cars and air, so that the seeds matter; a short time limit and random steering so
-# that episodes end both ways (off the road, time limit) within the test.
+# that episodes end both ways (off the road, time limit) within the test; no verge, so that
+# leaving the road ends the episode at once.
 ENV_KWARGS = {"route": "straight", "time_limit": 3.0, "air_temperature": (280.0, 310.0),
+              "verge_width": 0.0,
               "randomisation": {"payload": (0.0, 300.0), "road_friction": (0.8, 1.0)}}
 N_ENVS, SEED, STEPS = 4, 7, 120
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import gymnasium as gym
@@ -86,8 +87,7 @@ def test_action_mode_accepts_enum_and_value():
         is ActionMode.TORQUE
 
 
-@pytest.mark.parametrize("field", ["progress", "time", "wear", "temperature", "speeding",
-                                   "off_road", "success", "temperature_threshold"])
+@pytest.mark.parametrize("field", [f.name for f in dataclasses.fields(RewardWeights)])
 @pytest.mark.parametrize("value", [-1.0, math.nan, math.inf, "1"])
 def test_bad_reward_weight(field, value):
     with pytest.raises(ValueError, match=rf"RewardWeights\.{field}="):

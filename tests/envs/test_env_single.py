@@ -267,19 +267,61 @@ def test_finishing_straight_succeeds_with_positive_return():
     assert total > 0.0, f"return {total:.1f} at default weights"
 
 
-def test_leaving_the_road_terminates_with_off_road_term():
+def test_the_verge_costs_its_depth_and_beyond_it_the_episode_ends():
     env = TyreWearEnv(route="straight")
     env.reset(seed=0)
+    cfg = env.config
+    on_verge = 0
     for _ in range(300):
         _, reward, terminated, truncated, info = env.step(np.array([0.5, 0.3], np.float32))
+        depth = abs(info["lateral_offset"]) - cfg.route.half_width
         if terminated or truncated:
             break
+        # Past the edge but within the verge: the car drives on, paying for the depth.
+        assert info["reward_terms"]["verge"] == pytest.approx(
+            -cfg.reward.verge * max(depth, 0.0) * cfg.control_period, rel=1e-9, abs=1e-12)
+        on_verge += depth > 0.0
+    assert on_verge > 0, "the car never drove on the verge"
     assert terminated and not truncated
     assert info["is_success"] is False
-    assert abs(info["lateral_offset"]) > env.config.route.half_width
-    assert info["reward_terms"]["off_road"] == -env.config.reward.off_road
+    assert depth > cfg.verge_width
+    assert info["reward_terms"]["off_road"] == -cfg.reward.off_road
     assert info["reward_terms"]["success"] == 0.0
     assert reward == pytest.approx(sum(info["reward_terms"].values()), abs=1e-9)
+
+
+def test_a_car_that_stands_still_stalls_after_the_grace():
+    env = TyreWearEnv(route="straight")
+    env.reset(seed=0)
+    cfg = env.config
+    for k in range(1, 1000):
+        _, _, terminated, truncated, info = env.step(np.array([-1.0, 0.0], np.float32))
+        if terminated or truncated:
+            break
+    assert terminated and not truncated and not info["is_success"]
+    assert info["time"] == pytest.approx(cfg.stall_grace)
+    assert info["reward_terms"]["stall"] == -cfg.reward.stall
+
+
+@pytest.mark.parametrize("speed, stalls", [(0.5, True), (3.0, False)])
+def test_the_stall_rule_reads_the_speed(speed, stalls):
+    env = TyreWearEnv(route="straight", initial_speed=speed, stall_speed=1.0, stall_grace=0.0,
+                      randomisation={})
+    env.reset(seed=0)
+    _, _, terminated, _, info = env.step(np.zeros(2, np.float32))
+    assert terminated == stalls
+    assert info["reward_terms"]["stall"] == (-env.config.reward.stall if stalls else 0.0)
+
+
+def test_stall_speed_zero_turns_the_rule_off():
+    env = TyreWearEnv(route="straight", stall_speed=0.0, time_limit=30.0)
+    env.reset(seed=0)
+    for _ in range(300):
+        _, _, terminated, truncated, info = env.step(np.array([-1.0, 0.0], np.float32))
+        assert not terminated
+        if truncated:
+            break
+    assert truncated and info["time"] == pytest.approx(30.0)
 
 
 def test_truncation_at_time_limit():
@@ -379,7 +421,10 @@ def test_observation_entries_are_the_scaled_quantities():
     np.testing.assert_allclose(raw("slip_ratio"), info["slip_ratio"], rtol=1e-4, atol=1e-7)
     np.testing.assert_allclose(raw("lateral_offset"), info["lateral_offset"], atol=1e-6)
     np.testing.assert_allclose(raw("progress"), info["distance"] / 1000.0, rtol=1e-5)
-    np.testing.assert_allclose(raw("cumulative_wear"), info["wear_mm3"].sum(), rtol=1e-5)
+    # 10 steps at 12 m/s are ~12 m, under the rate's 100 m floor.
+    np.testing.assert_allclose(raw("episode_wear_rate"),
+                               info["wear_mm3"].sum() * 1000.0 / core.EPISODE_WEAR_RATE_MIN_DISTANCE,
+                               rtol=1e-5)
     np.testing.assert_allclose(raw("speed_limit_preview"), 100 / 3.6, rtol=1e-5)
     np.testing.assert_allclose(raw("curvature_preview"), 0.0, atol=1e-9)
 

@@ -12,7 +12,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from enum import Enum
-from typing import Any
+from typing import Any, NamedTuple
 
 from ..checks import check_fields, field, integer, number, optional, value_or_range
 from ..physics import TyreParams
@@ -29,6 +29,9 @@ TARGET_SUBSTEP: float = 0.02
 #: car from rest to 113 m/s. 0.05 s is also the load-transfer lag's time constant, the longest
 #: step at which explicit Euler keeps that lag monotone.
 MAX_SUBSTEP: float = 0.05
+#: Longest control period accepted, s (an hour, 180,000 substeps of :data:`TARGET_SUBSTEP`):
+#: beyond some such bound the substep count overflows.
+MAX_CONTROL_PERIOD: float = 3600.0
 #: Batch size from which ``threads=None`` runs the batched step on every core: below it,
 #: handing parts to threads costs more than the second core saves (on 2 cores, 512 cars ran
 #: 0.8x as fast on two threads as on one, 1024 cars 1.03-1.2x; ``python
@@ -68,7 +71,15 @@ class RewardWeights:
     temperature: per kelvin-second of each tyre above ``temperature_threshold``.
     temperature_threshold: K (343 K = 70 C: road tyres are designed for 30-60 C).
     speeding: per metre driven above the speed limit (metres over = seconds x m/s over).
-    off_road: once, when the car leaves the road.
+    verge: per second and metre of the car's distance beyond the road's edge, while it drives
+        on the verge (:attr:`EnvConfig.verge_width`): the penalty grows with the excursion, so
+        its gradient points back onto the road (a car that leaves the road learns the way
+        back, rather than only that the episode ended).
+    off_road: once, when the car goes beyond the verge (the episode ends).
+    stall: once, when the car stalls (slower than :attr:`EnvConfig.stall_speed` after
+        :attr:`EnvConfig.stall_grace`; the episode ends): standing still must never pay, and
+        a discounted -1/s would (at gamma 0.99 and 0.1 s steps it is worth -10 in all, less
+        than the wear an exploring policy causes on its way).
     success: once, when the car finishes the route.
     """
 
@@ -78,7 +89,9 @@ class RewardWeights:
     temperature: float = field(0.05, check=number, ge=0.0)
     temperature_threshold: float = field(343.0, check=number, ge=0.0)
     speeding: float = field(0.5, check=number, ge=0.0)
+    verge: float = field(2.0, check=number, ge=0.0)
     off_road: float = field(100.0, check=number, ge=0.0)
+    stall: float = field(100.0, check=number, ge=0.0)
     success: float = field(50.0, check=number, ge=0.0)
 
     def __post_init__(self) -> None:
@@ -93,6 +106,23 @@ class RewardWeights:
 #: :class:`RewardWeights` as numba types it: a named tuple with the same fields, in order.
 RewardConsts = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples natively
     "RewardConsts", [f.name for f in dataclasses.fields(RewardWeights)])
+
+
+class RulesConsts(NamedTuple):
+    """The episode's rules of :class:`EnvConfig`, as the compiled step reads them."""
+
+    verge_width: float
+    stall_speed: float
+    stall_grace: float
+
+
+#: The default episode's air temperature, K, sampled at each reset: 5 to 30 C, around WLTP's
+#: 23 C test temperature and its 14 C regional (European) correction temperature (UN GTR 15,
+#: amendment 6).
+DEFAULT_AIR_TEMPERATURE: tuple[float, float] = (278.15, 303.15)
+#: The default episode's payload, kg, sampled at each reset: the driver is in the car's mass;
+#: 0 to 4 more occupants of 75 kg, the mass per occupant of Regulation (EU) 1230/2012.
+DEFAULT_PAYLOAD: tuple[float, float] = (0.0, 300.0)
 
 
 #: A fixed value or a ``(low, high)`` range sampled uniformly at each reset.
@@ -129,7 +159,7 @@ class EnvConfig:
     vehicle: the car (its ``tyre`` field holds the tyre parameters).
     reward: :class:`RewardWeights`.
     action_mode: :class:`ActionMode` or its value (``"torque"``, ``"slip"``).
-    control_period: seconds per environment step (0.1).
+    control_period: seconds per environment step (0.1; at most :data:`MAX_CONTROL_PERIOD`).
     n_substeps: vehicle substeps per step; ``None`` (default): substeps of at most
         :data:`TARGET_SUBSTEP` (0.02 s: 5 at the default period). ``control_period /
         n_substeps`` must not exceed :data:`MAX_SUBSTEP` (0.05 s), the integrator's limit.
@@ -137,10 +167,20 @@ class EnvConfig:
         ``min_average_speed`` plus ``time_margin``.
     min_average_speed: m/s, for the default time limit (5). time_margin: s (30).
     laps: laps of a closed route to finish (1).
-    air_temperature: K, a value or a ``(low, high)`` range sampled at each reset (295).
+    air_temperature: K, a value or a ``(low, high)`` range sampled at each reset
+        (:data:`DEFAULT_AIR_TEMPERATURE`, 278-303 K).
     initial_speed: m/s at the start (0: from rest).
-    randomisation: :class:`Randomisation`.
+    randomisation: :class:`Randomisation` (default: the payload drawn from
+        :data:`DEFAULT_PAYLOAD`, 0-300 kg; ``Randomisation()`` fixes everything). The default
+        episode thus varies with the seed in its air temperature and payload; the route is
+        the same.
     slip_ratio_range, slip_angle_range: scale of the ``slip`` mode's actions (0.2, 0.15 rad).
+    verge_width: m beyond the road's edge the car may drive before the episode ends (3: a
+        lane's width of verge, shoulder or grass; the tyres keep the road's friction there).
+    stall_speed: m/s; a car slower than this after ``stall_grace`` s has stalled (1: walking
+        pace; no built-in route asks a car to stop). 0 turns the rule off.
+    stall_grace: s from the start before the stall rule applies (10: a car from rest is
+        moving well before that).
     threads: threads the batched step runs its cars on; ``None`` (default): one below
         :data:`PARALLEL_MIN_CARS` cars, one per core from there (threads cost more than they
         save on small batches). The single env always steps on the calling thread. Any count
@@ -152,19 +192,23 @@ class EnvConfig:
     vehicle: VehicleParams = dataclasses.field(default_factory=VehicleParams)
     reward: RewardWeights = dataclasses.field(default_factory=RewardWeights)
     action_mode: ActionMode | str = ActionMode.TORQUE
-    control_period: float = field(0.1, check=number, gt=0.0)
+    control_period: float = field(0.1, check=number, gt=0.0, le=MAX_CONTROL_PERIOD)
     n_substeps: int | None = field(None, check=optional(integer), ge=1)
     time_limit: float | None = field(None, check=optional(number), gt=0.0)
     min_average_speed: float = field(5.0, check=number, gt=0.0)
     time_margin: float = field(30.0, check=number, ge=0.0)
     laps: int = field(1, check=integer, ge=1)
-    air_temperature: ValueOrRange = field(295.0, check=value_or_range, low=200.0, high=350.0,
-                                          allow_none=False)
+    air_temperature: ValueOrRange = field(DEFAULT_AIR_TEMPERATURE, check=value_or_range,
+                                          low=200.0, high=350.0, allow_none=False)
     initial_speed: float = field(0.0, check=number, ge=0.0, le=70.0)
-    randomisation: Randomisation = dataclasses.field(default_factory=Randomisation)
+    randomisation: Randomisation = dataclasses.field(
+        default_factory=lambda: Randomisation(payload=DEFAULT_PAYLOAD))
     slip_ratio_range: float = field(0.2, check=number, gt=0.0)
     slip_angle_range: float = field(0.15, check=number, gt=0.0)
     threads: int | None = field(None, check=optional(integer), ge=1)
+    verge_width: float = field(3.0, check=number, ge=0.0)
+    stall_speed: float = field(1.0, check=number, ge=0.0)
+    stall_grace: float = field(10.0, check=number, ge=0.0)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "route", resolve_route(self.route))
@@ -232,6 +276,11 @@ class EnvConfig:
         if self.time_limit is not None:
             return float(self.time_limit)
         return self.finish_distance / self.min_average_speed + self.time_margin
+
+    def rules(self) -> RulesConsts:
+        """The episode's rules as a named tuple of floats, for the compiled step."""
+        return RulesConsts(float(self.verge_width), float(self.stall_speed),
+                           float(self.stall_grace))
 
     def replace(self, **changes: object) -> EnvConfig:
         return dataclasses.replace(self, **changes)

@@ -27,12 +27,12 @@ from ..vehicle import state as vs
 from ..vehicle.dynamics import N_SCRATCH, advance_car, load_transfer_gain
 from ..vehicle.params import N_WHEELS, VehicleConsts
 from . import observation as ob
-from .config import PARALLEL_MIN_CARS, ActionMode, EnvConfig, RewardConsts
+from .config import PARALLEL_MIN_CARS, ActionMode, EnvConfig, RewardConsts, RulesConsts
 
 #: Names of the reward's terms, in the order of :attr:`CarBatch.terms` columns.
 REWARD_TERMS: tuple[str, ...] = ("progress", "time", "wear", "temperature", "speeding",
-                                 "off_road", "success")
-(_T_PROGRESS, _T_TIME, _T_WEAR, _T_TEMPERATURE, _T_SPEEDING, _T_OFF_ROAD,
+                                 "verge", "off_road", "stall", "success")
+(_T_PROGRESS, _T_TIME, _T_WEAR, _T_TEMPERATURE, _T_SPEEDING, _T_VERGE, _T_OFF_ROAD, _T_STALL,
  _T_SUCCESS) = range(len(REWARD_TERMS))
 
 #: Observations are clipped to +-this (slip ratios of a spinning wheel reach hundreds).
@@ -40,6 +40,9 @@ OBS_CLIP: float = 10.0
 #: Speed below which a step's distance is taken as this speed's, m/s, for wear *per km*: a
 #: car standing on spinning wheels wears without moving, and its rate must stay finite.
 WEAR_RATE_MIN_SPEED: float = 1.0
+#: Least distance the episode's wear per km is taken over, m: over the first metres from rest
+#: the rate of a car that has barely moved means nothing, and it must stay finite.
+EPISODE_WEAR_RATE_MIN_DISTANCE: float = 100.0
 #: Distance short of the finish that counts as finished, m (the projection's resolution).
 FINISH_TOLERANCE: float = 0.5
 
@@ -126,7 +129,8 @@ def _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, ti
         _put(obs, i, ob.I_LOAD + w, outputs[vs.O_FZ, i, w])
         _put(obs, i, ob.I_WEAR_RATE + w, tyre_rows[_R_WEAR_RATE, i, w])
         total += wheels[vs.W_WEAR, i, w] * MM3_PER_M3
-    _put(obs, i, ob.I_CUM_WEAR, total)
+    _put(obs, i, ob.I_EPISODE_WEAR_RATE,
+         total * M_PER_KM / max(cars[C_ODOMETER, i], EPISODE_WEAR_RATE_MIN_DISTANCE))
     _put(obs, i, ob.I_PROGRESS, cars[C_PROGRESS, i] / finish)
     _put(obs, i, ob.I_TIME_LEFT, 1.0 - cars[C_TIME, i] / time_limit)
     _put(obs, i, ob.I_AIR, cars[C_T_AIR, i])
@@ -149,7 +153,7 @@ def observe_kernel(scalars, wheels, outputs, cars, tyre_rows, route, index, fini
 @_kernel_nogil
 def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre_rows, hint,
                     obs, terms, mode, action_scale_0, action_scale_1, vehicle, tyre, route,
-                    weights, dt, n_substeps, control_period, finish, time_limit):
+                    weights, rules, dt, n_substeps, control_period, finish, time_limit):
     """One environment step of cars ``lo`` to ``hi - 1``: drive, locate on the route, reward,
     end, observe.
 
@@ -171,6 +175,7 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
     ra = RouteArrays(*route)
     c, tc = VehicleConsts(*vehicle), TyreConsts(*tyre)
     rw = RewardConsts(*weights)
+    ru = RulesConsts(*rules)
     lag = load_transfer_gain(dt, c)
     # The substeps' scratch, one per call: threads must not share it.
     w_scr = np.empty((N_SCRATCH, N_WHEELS))
@@ -211,21 +216,26 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
         cars[C_SURFACE, i] = cars[C_ROAD_FACTOR, i] * road.friction
         cars[C_GRADE, i] = road.grade
         speed_over = max(scalars[vs.S_VX, i] - road.speed_limit, 0.0)
-        left_road = abs(off) > ra.half_width
+        beyond_edge = max(abs(off) - ra.half_width, 0.0)
+        left_road = beyond_edge > ru.verge_width
         done = cars[C_PROGRESS, i] >= finish - FINISH_TOLERANCE
+        stalled = (not done and ru.stall_speed > 0.0 and scalars[vs.S_VX, i] < ru.stall_speed
+                   and cars[C_TIME, i] >= ru.stall_grace - 1e-9)
         terms[i, _T_PROGRESS] = rw.progress * ds
         terms[i, _T_TIME] = -rw.time * control_period
         terms[i, _T_WEAR] = -rw.wear * worn * MM3_PER_M3
         terms[i, _T_TEMPERATURE] = -rw.temperature * over * control_period
         terms[i, _T_SPEEDING] = -rw.speeding * speed_over * control_period
+        terms[i, _T_VERGE] = -rw.verge * beyond_edge * control_period
         terms[i, _T_OFF_ROAD] = -rw.off_road if left_road else 0.0
+        terms[i, _T_STALL] = -rw.stall if stalled else 0.0
         terms[i, _T_SUCCESS] = rw.success if done and not left_road else 0.0
         total = 0.0
         for j in range(terms.shape[1]):
             total += terms[i, j]
         cars[C_REWARD, i] = total
         flags[_F_SUCCESS, i] = done and not left_road
-        flags[_F_TERMINATED, i] = done or left_road
+        flags[_F_TERMINATED, i] = done or left_road or stalled
         flags[_F_TRUNCATED, i] = (not flags[_F_TERMINATED, i]) and \
             cars[C_TIME, i] >= time_limit - 1e-9
         _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, time_limit,
@@ -312,6 +322,7 @@ class CarBatch:
         self._tyre_t = tuple(config.tyre.consts())
         self._route_t = tuple(config.route.arrays)
         self._weights_t = tuple(config.reward.consts())
+        self._rules_t = tuple(config.rules())
         self._mode = SLIP_MODE if config.action_mode is ActionMode.SLIP else TORQUE_MODE
         if self._mode == SLIP_MODE:
             self._action_scale = (config.slip_ratio_range, config.slip_angle_range)
@@ -335,7 +346,7 @@ class CarBatch:
             *self.state.buffers, self.outputs.buffer, self._cars, self._flags, self._tyre_rows,
             self.hint, self.obs, self.terms, self._mode, self._action_scale[0],
             self._action_scale[1], self._vehicle_t, self._tyre_t, self._route_t,
-            self._weights_t, self._dt, cfg.n_substeps, cfg.control_period, cfg.finish_distance,
+            self._weights_t, self._rules_t, self._dt, cfg.n_substeps, cfg.control_period, cfg.finish_distance,
             self.time_limit)
         self.terminated, self.truncated, self.success = self._flags
         self.wear_rate = self._tyre_rows[_R_WEAR_RATE]

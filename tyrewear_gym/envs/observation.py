@@ -55,7 +55,8 @@ ENTRIES: tuple[Entry, ...] = (
     Entry("slip_angle", 4, 0.1, 0.0, "rad", "tyre slip angle"),
     Entry("normal_load", 4, 3750.0, 0.0, "N", "tyre normal load"),
     Entry("wear_rate", 4, 50.0, 0.0, "mm^3/km", "tyre wear rate over the last step"),
-    Entry("cumulative_wear", 1, 100.0, 0.0, "mm^3", "wear of all four tyres this episode"),
+    Entry("episode_wear_rate", 1, 200.0, 0.0, "mm^3/km",
+          "wear of all four tyres this episode per km driven (over at least 100 m)"),
     Entry("progress", 1, 1.0, 0.0, "-", "fraction of the route done"),
     Entry("time_left", 1, 1.0, 0.0, "-", "fraction of the time limit left"),
     Entry("air_temperature", 1, 20.0, 295.0, "K", "air temperature"),
@@ -128,7 +129,7 @@ I_SLIP_RATIO = LAYOUT.slice("slip_ratio").start
 I_SLIP_ANGLE = LAYOUT.slice("slip_angle").start
 I_LOAD = LAYOUT.slice("normal_load").start
 I_WEAR_RATE = LAYOUT.slice("wear_rate").start
-I_CUM_WEAR = LAYOUT.index("cumulative_wear")
+I_EPISODE_WEAR_RATE = LAYOUT.index("episode_wear_rate")
 I_PROGRESS = LAYOUT.index("progress")
 I_TIME_LEFT = LAYOUT.index("time_left")
 I_AIR = LAYOUT.index("air_temperature")

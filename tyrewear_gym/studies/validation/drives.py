@@ -15,7 +15,7 @@ from collections.abc import Callable
 import numpy as np
 
 from tyrewear_gym.drivers import CruiseController, SpeedTracker, unscale
-from tyrewear_gym.envs import TyreWearEnv
+from tyrewear_gym.envs import Randomisation, TyreWearEnv
 from tyrewear_gym.physics.constants import M_PER_KM, MM3_PER_M3, kmh
 from tyrewear_gym.road import Route, Straight, get_route
 from tyrewear_gym.road.segments import LEFT, bend
@@ -155,6 +155,7 @@ def simulate(drive: Drive, vehicle: VehicleParams | None = None) -> DriveResult:
     route = drive.build_route()
     env = TyreWearEnv(route=route, vehicle=vehicle, initial_speed=drive.initial_speed,
                       air_temperature=drive.air_temperature, laps=drive.laps,
+                      randomisation=Randomisation(),
                       time_limit=_time_limit(route, drive))
     obs, _ = env.reset(seed=0)
     driver = DRIVERS[drive.driver].controller(drive.target_speed, vehicle)
