@@ -166,12 +166,19 @@ def train_main(argv: Sequence[str] | None = None) -> int:
 
 # ---------------------------------------------------------------------------------------------
 def _evaluate_parser() -> argparse.ArgumentParser:
+    from .evaluation import RANDOM_ROUTE
+    from .optimum import FrontSettings
+
+    d = FrontSettings()
     p = argparse.ArgumentParser(
         prog="evaluate.py", description="Evaluate controllers and trained models on the same "
-        "seeded TyreWear-v0 episodes.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        "seeded TyreWear-v0 episodes, each against the wear-optimal front of its route, car "
+        "and air as driven in the env.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--agents", nargs="+", default=["cruise", "eco"],
                    help="cruise, eco, random or paths to model.zip files")
-    p.add_argument("--route", choices=list_routes(), default="country")
+    p.add_argument("--route", choices=[*list_routes(), RANDOM_ROUTE], default="country",
+                   help=f"{RANDOM_ROUTE}: episode k on random_route(seed + k)")
     p.add_argument("--episodes", type=int, default=10)
     p.add_argument("--seed", type=int, default=123, help="episode k is reset(seed=seed+k)")
     p.add_argument("--out", type=Path, default=Path("results"))
@@ -181,23 +188,75 @@ def _evaluate_parser() -> argparse.ArgumentParser:
                    help="CSV (distance_m,speed_mps) driven by a ProfileController")
     p.add_argument("--video", action="store_true", help="record the first episode per agent")
     p.add_argument("--no-figures", action="store_true")
+    p.add_argument("--no-gap", action="store_true",
+                   help="skip the optimum: no wear_gap_to_optimum (saves the fronts' solves)")
+    p.add_argument("--optimum", action="store_true",
+                   help="add the optimum, driven by ProfileController, as a row")
+    p.add_argument("--optimum-at", default=None, metavar="AGENT|SECONDS",
+                   help="trip time of the optimum's row: an agent's (default: the first "
+                   "agent's) or a number of seconds")
+    p.add_argument("--front-points", type=int, default=d.points,
+                   help="optima per front (>= 2), the fastest feasible one included")
+    p.add_argument("--front-ds", type=float, default=d.ds, help="optimiser's distance step, m")
+    p.add_argument("--front-dv", type=float, default=d.dv, help="optimiser's speed step, m/s")
     return p
+
+
+def _front_settings(parser: argparse.ArgumentParser, args: argparse.Namespace):
+    """The fronts' settings from the flags, each bad value failing with its flag's name."""
+    from .optimum import FrontSettings
+
+    for flag, name in (("--front-points", "points"), ("--front-ds", "ds"),
+                       ("--front-dv", "dv")):
+        value = getattr(args, f"front_{name}")
+        try:
+            FrontSettings(**{name: value})
+        except (ValueError, TypeError) as exc:
+            _fail(parser, f"{flag} {value}: {exc}")
+    return FrontSettings(points=args.front_points, ds=args.front_ds, dv=args.front_dv)
+
+
+def _optimum_at(parser: argparse.ArgumentParser, args: argparse.Namespace,
+                labels: Sequence[str]) -> str | float | None:
+    """The optimum row's trip time: None (no row), an agent's label or seconds."""
+    if not args.optimum:
+        if args.optimum_at is not None:
+            _fail(parser, f"--optimum-at {args.optimum_at}: goes with --optimum")
+        return None
+    if args.no_gap:
+        _fail(parser, "--optimum cannot go with --no-gap (the row is measured on the front)")
+    if args.optimum_at is None:
+        return labels[0]
+    if args.optimum_at in labels:
+        return args.optimum_at
+    try:
+        seconds = float(args.optimum_at)
+    except ValueError:
+        _fail(parser, f"--optimum-at {args.optimum_at}: expected one of the agents "
+              f"{list(labels)} or a trip time in s")
+    if not (seconds > 0 and seconds < float("inf")):
+        _fail(parser, f"--optimum-at {args.optimum_at}: expected a trip time > 0 s")
+    return seconds
 
 
 def evaluate_main(argv: Sequence[str] | None = None) -> int:
     """``evaluate.py``: returns the exit status (2 on a bad flag or model file)."""
     from tyrewear_gym.envs import make_config
+    from tyrewear_gym.studies.report import out_dir_problem
 
     from .evaluation import (
+        RANDOM_ROUTE,
         ModelLoadError,
         agent_label,
         evaluate_agents,
+        gap_notes_markdown,
         make_agent,
         markdown_table,
         print_table,
         profile_agent,
         write_outputs,
     )
+    from .optimum import OptimumFronts
 
     parser = _evaluate_parser()
     args = parser.parse_args(argv)
@@ -205,13 +264,16 @@ def evaluate_main(argv: Sequence[str] | None = None) -> int:
         _fail(parser, f"--episodes {args.episodes}: expected >= 1")
     if args.seed < 0:
         _fail(parser, f"--seed {args.seed}: expected >= 0")
-    if args.out.exists() and not args.out.is_dir():
-        _fail(parser, f"--out {args.out}: exists and is not a folder")
+    if out_dir_problem(args.out):
+        _fail(parser, out_dir_problem(args.out))
+    settings = _front_settings(parser, args)
     try:
         env_kwargs = parse_key_values(args.env_kwargs)
         if "route" in env_kwargs:
             raise ConfigError("--env-kwargs: set the route with --route, not route=")
-        make_config(route=args.route, **env_kwargs)  # the env's own checks, before any episode
+        # The env's own checks, before any episode (a random route: the first episode's).
+        make_config(route="straight" if args.route == RANDOM_ROUTE else args.route,
+                    **env_kwargs)
         agents = {}
         for name in args.agents:
             label = agent_label(name)
@@ -219,18 +281,33 @@ def evaluate_main(argv: Sequence[str] | None = None) -> int:
                 label += "'"
             agents[label] = make_agent(name, seed=args.seed)
         if args.profile is not None:
+            if args.route == RANDOM_ROUTE:
+                raise ConfigError(f"--profile {args.profile}: a profile is of one route, not "
+                                  f"of --route {RANDOM_ROUTE}'s")
             agents["profile"] = profile_agent(args.profile, args.route, env_kwargs)
+        optimum_at = _optimum_at(parser, args, list(agents))
         args.out.mkdir(parents=True, exist_ok=True)
     except (ConfigError, ModelLoadError, ValueError, TypeError) as exc:
         _fail(parser, exc)
     except OSError as exc:
         _fail(parser, f"--out {args.out}: {exc.strerror or exc}")
+    fronts = None if args.no_gap else OptimumFronts(settings)
     results = evaluate_agents(agents, route=args.route, episodes=args.episodes, seed=args.seed,
-                              env_kwargs=env_kwargs, video=args.video)
-    rows, files = write_outputs(results, args.out, figures=not args.no_figures)
+                              env_kwargs=env_kwargs, video=args.video, fronts=fronts,
+                              optimum_at=optimum_at)
+    rows, files = write_outputs(results, args.out, figures=not args.no_figures, fronts=fronts)
     print_table(rows, title=f"TyreWear-v0, {args.route}, {args.episodes} episodes from seed "
                 f"{args.seed}")
     print(markdown_table(rows))
+    notes = gap_notes_markdown(rows)
+    if notes:
+        print("\n" + notes)
+    if fronts is not None:
+        built = fronts.fronts
+        print(f"\noptimum fronts: {len(built)} front(s), {fronts.solves} optima solved and "
+              f"driven in {fronts.seconds:.1f} s (solves "
+              f"{sum(f.solve_s for f in built):.1f} s, drives "
+              f"{sum(f.drive_s for f in built):.1f} s)")
     for kind, path in files.items():
         print(f"{kind}: {path}")
     return 0

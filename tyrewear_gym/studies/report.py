@@ -1,7 +1,11 @@
-"""The report layer of the studies: tables as CSV and Markdown, and the command-line frame.
+"""The report layer of the studies and of agents' evaluation: tables as CSV and Markdown,
+figures, and the command-line frame.
 
 A table is a sequence of rows, each a mapping from column name to value; :class:`Column` says
-how a column is headed and formatted. Studies build rows; this module writes them.
+how a column is headed and formatted. Studies build rows; this module writes them. Figures are
+matplotlib ``Figure`` objects on the Agg canvas (:func:`new_figure`), never pyplot's global
+state, and matplotlib is imported only when one is drawn, so importing a study never imports
+it.
 """
 
 from __future__ import annotations
@@ -14,7 +18,20 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 Row = Mapping[str, Any]
+
+#: Resolution of every figure, dots per inch.
+FIGURE_DPI: int = 120
+#: Numbers in a column CSV (:func:`write_columns_csv`): ten significant digits.
+CSV_NUMBER_FORMAT: str = "%.10g"
+#: A mean of this magnitude or more is shown without decimals by :func:`mean_std_cell`.
+WHOLE_NUMBER_FROM: float = 100.0
+#: Decimals :func:`mean_std_cell` shows below :data:`WHOLE_NUMBER_FROM`.
+SMALL_NUMBER_DECIMALS: int = 2
+#: How a value that was not measured (NaN) is shown in a table.
+MISSING: str = "-"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -31,7 +48,7 @@ class Column:
             return "yes" if value else "no"
         if isinstance(value, float):
             if math.isnan(value):
-                return "-"
+                return MISSING
             return format(value, self.fmt)
         return str(value)
 
@@ -46,6 +63,17 @@ def markdown_table(rows: Sequence[Row], columns: Sequence[Column]) -> str:
     return "\n".join(lines)
 
 
+def mean_std_cell(mean: float, std: float) -> str:
+    """``mean ± std``, whole numbers from :data:`WHOLE_NUMBER_FROM` up, else two decimals;
+    ``inf`` for an infinite mean, :data:`MISSING` for NaN."""
+    if math.isnan(mean):
+        return MISSING
+    if not math.isfinite(mean):
+        return "inf"
+    digits = 0 if abs(mean) >= WHOLE_NUMBER_FROM else SMALL_NUMBER_DECIMALS
+    return f"{mean:.{digits}f} ± {std:.{digits}f}"
+
+
 def write_csv(path: Path, rows: Sequence[Row], keys: Sequence[str]) -> None:
     """``rows`` as CSV with the columns ``keys``, numbers at full precision."""
     with open(path, "w", newline="") as f:
@@ -54,14 +82,59 @@ def write_csv(path: Path, rows: Sequence[Row], keys: Sequence[str]) -> None:
         writer.writerows(rows)
 
 
+def write_columns_csv(path: Path, names: Sequence[str], columns: Sequence[np.ndarray],
+                      fmt: str = CSV_NUMBER_FORMAT) -> None:
+    """Equal-length numeric arrays as the CSV columns ``names`` (a header line, then one row
+    per element, each number in ``fmt``)."""
+    if len(names) != len(columns):
+        raise ValueError(f"{len(names)} names for {len(columns)} columns: expected one each")
+    np.savetxt(path, np.column_stack(columns), delimiter=",", header=",".join(names),
+               comments="", fmt=fmt)
+
+
+def new_figure(size_in: tuple[float, float], dpi: int = FIGURE_DPI):
+    """A matplotlib ``Figure`` of ``size_in`` (width, height in inches) on the Agg canvas with
+    the constrained layout; ``fig.savefig(path)`` writes it."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=size_in, dpi=dpi, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def out_dir_problem(path: Path) -> str | None:
+    """Why ``path`` cannot be an output folder (it exists and is not a folder), or None."""
+    if path.exists() and not path.is_dir():
+        return f"--out {str(path)!r} exists and is not a folder"
+    return None
+
+
+def study_parser(prog: str, description: str, out_default: Path | None = None,
+                 out_help: str = "folder for the outputs") -> argparse.ArgumentParser:
+    """The parser every study starts from: ``--out DIR``, required unless ``out_default``."""
+    parser = argparse.ArgumentParser(prog=prog, description=description)
+    if out_default is None:
+        parser.add_argument("--out", type=Path, required=True, help=out_help)
+    else:
+        parser.add_argument("--out", type=Path, default=out_default,
+                            help=f"{out_help} (default %(default)s)")
+    return parser
+
+
+def prepare_out(parser: argparse.ArgumentParser, out: Path) -> Path:
+    """``out`` made (with its parents) if missing; a parser error if it is not a folder."""
+    problem = out_dir_problem(out)
+    if problem is not None:
+        parser.error(problem)
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
 def study_main(prog: str, description: str, run: Callable[[Path], int],
                argv: Sequence[str] | None = None) -> int:
     """The command line every study shares: ``--out DIR`` (made if missing), then
     ``run(DIR)``, whose return value is the exit status."""
-    parser = argparse.ArgumentParser(prog=prog, description=description)
-    parser.add_argument("--out", type=Path, required=True, help="folder for the outputs")
+    parser = study_parser(prog, description)
     args = parser.parse_args(argv)
-    if args.out.exists() and not args.out.is_dir():
-        parser.error(f"--out {str(args.out)!r} exists and is not a folder")
-    args.out.mkdir(parents=True, exist_ok=True)
-    return run(args.out)
+    return run(prepare_out(parser, args.out))

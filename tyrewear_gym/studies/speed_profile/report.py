@@ -1,10 +1,10 @@
 """The study and its report: the optimum against a constant cruise of the same trip time, the
 Pareto front, CSV files, figures, Markdown and the command line
-(``python -m tyrewear_gym.studies.speed_profile``)."""
+(``python -m tyrewear_gym.studies.speed_profile``), written through the studies' report layer
+(:mod:`tyrewear_gym.studies.report`)."""
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import math
 import time
@@ -15,6 +15,14 @@ import numpy as np
 
 from tyrewear_gym.road import Route, resolve_route
 
+from ..report import (
+    Column,
+    markdown_table,
+    new_figure,
+    prepare_out,
+    study_parser,
+    write_columns_csv,
+)
 from .constants import (
     CRUISE_FRACTION,
     DEFAULT_DS_M,
@@ -108,39 +116,25 @@ def run_study(route: Route | str = "country", trip_time: float | None = None, *,
 
 def write_profile_csv(profile: SpeedProfile, path: Path) -> None:
     """``distance_m,speed_mps,time_s,wear_mm3``, one row per node."""
-    table = np.column_stack((profile.distance_m, profile.speed_mps, profile.time_s,
-                             profile.wear_mm3))
-    np.savetxt(path, table, delimiter=",", header="distance_m,speed_mps,time_s,wear_mm3",
-               comments="", fmt="%.10g")
+    write_columns_csv(path, ("distance_m", "speed_mps", "time_s", "wear_mm3"),
+                      (profile.distance_m, profile.speed_mps, profile.time_s, profile.wear_mm3))
 
 
 def write_pareto_csv(front: ParetoFront, path: Path) -> None:
     """``time_weight_mm3_per_s,trip_time_s,wear_mm3``, one row per weight."""
-    table = np.column_stack((front.time_weight, front.trip_time_s, front.wear_mm3))
-    np.savetxt(path, table, delimiter=",", header="time_weight_mm3_per_s,trip_time_s,wear_mm3",
-               comments="", fmt="%.10g")
+    write_columns_csv(path, ("time_weight_mm3_per_s", "trip_time_s", "wear_mm3"),
+                      (front.time_weight, front.trip_time_s, front.wear_mm3))
 
 
-#: Figure size, inches, and resolution, dots per inch.
+#: Figure sizes, inches (the resolution is the report layer's).
 FIGURE_SIZE_IN: tuple[float, float] = (9.0, 6.0)
 PARETO_SIZE_IN: tuple[float, float] = (6.0, 4.5)
-FIGURE_DPI: int = 120
-
-
-def _figure(size: tuple[float, float]):
-    """A matplotlib Figure on the Agg canvas (no pyplot state; imported only when drawing)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=size, dpi=FIGURE_DPI, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
 
 
 def plot_profile(result: StudyResult, path: Path) -> None:
     """Speed against distance (optimum, cruise, speed limit) over the curvature."""
     p = result.optimum
-    fig = _figure(FIGURE_SIZE_IN)
+    fig = new_figure(FIGURE_SIZE_IN)
     top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2, 1))
     top.step(p.distance_m, result.node_limit_mps, where="mid", color="tab:red",
              linewidth=1.0, label="speed limit")
@@ -167,7 +161,7 @@ def plot_profile(result: StudyResult, path: Path) -> None:
 def plot_pareto(result: StudyResult, path: Path) -> None:
     """Wear against trip time along the sweep, with the optimum and the cruise marked."""
     front, p = result.pareto, result.optimum
-    fig = _figure(PARETO_SIZE_IN)
+    fig = new_figure(PARETO_SIZE_IN)
     ax = fig.subplots()
     ax.plot(front.trip_time_s, front.wear_mm3, "o-", color="tab:blue",
             label="wear-optimal (time-weight sweep)")
@@ -184,6 +178,15 @@ def plot_pareto(result: StudyResult, path: Path) -> None:
     fig.savefig(path)
 
 
+#: The summary's tables: the optimum beside the cruise, and the Pareto front.
+COMPARISON_COLUMNS: tuple[Column, ...] = (Column("quantity", ""),
+                                          Column("optimum", "Wear-optimal"),
+                                          Column("cruise", "Constant cruise"))
+PARETO_COLUMNS: tuple[Column, ...] = (Column("time_weight", "Time weight (mm^3/s)", ".4g"),
+                                      Column("trip_time", "Trip time (s)", ".2f"),
+                                      Column("wear", "Wear (mm^3)", ".3f"))
+
+
 def summary_markdown(result: StudyResult) -> str:
     """The study's numbers as Markdown."""
     p, c = result.optimum, result.cruise
@@ -196,6 +199,9 @@ def summary_markdown(result: StudyResult) -> str:
          "/".join(f"{w:.2f}" for w in c.tyre_wear_mm3)),
         ("Feasible", "yes", "yes" if c.feasible else f"no: {c.reason}"),
     ]
+    front = result.pareto
+    pareto_rows = [{"time_weight": float(w), "trip_time": float(t), "wear": float(q)}
+                   for w, t, q in zip(front.time_weight, front.trip_time_s, front.wear_mm3)]
     lines = [
         f"# Wear-optimal speed profile: route {p.route_name!r}",
         "",
@@ -206,9 +212,8 @@ def summary_markdown(result: StudyResult) -> str:
         f"Saving against the constant cruise at {result.cruise_speed_mps:.4g} m/s of the same "
         f"trip time: **{result.saving_mm3:.3f} mm^3 ({result.saving_fraction:.1%})**.",
         "",
-        "| | Wear-optimal | Constant cruise |",
-        "|---|---|---|",
-        *[f"| {name} | {a} | {b} |" for name, a, b in rows],
+        markdown_table([dict(zip(("quantity", "optimum", "cruise"), r)) for r in rows],
+                       COMPARISON_COLUMNS),
         "",
         f"Solve: {result.solve_s:.3f} s (one core; kernels compiled or loaded beforehand in "
         f"{result.warm_up_s:.2f} s), {p.iterations} temperature iteration(s), "
@@ -219,10 +224,7 @@ def summary_markdown(result: StudyResult) -> str:
         "",
         "## Pareto front (wear against trip time)",
         "",
-        "| Time weight (mm^3/s) | Trip time (s) | Wear (mm^3) |",
-        "|---|---|---|",
-        *[f"| {w:.4g} | {t:.2f} | {q:.3f} |" for w, t, q in
-          zip(result.pareto.time_weight, result.pareto.trip_time_s, result.pareto.wear_mm3)],
+        markdown_table(pareto_rows, PARETO_COLUMNS),
     ]
     return "\n".join(lines) + "\n"
 
@@ -242,19 +244,18 @@ def write_study(result: StudyResult, out_dir: Path) -> str:
 
 def main(argv: Sequence[str] | None = None) -> None:
     """``python -m tyrewear_gym.studies.speed_profile --route NAME [--trip-time T] --out DIR``."""
-    parser = argparse.ArgumentParser(
-        prog="python -m tyrewear_gym.studies.speed_profile",
-        description="Wear-optimal speed profile of a route against a constant cruise of the "
-                    "same trip time, and the Pareto front of wear against trip time.")
+    parser = study_parser(
+        "python -m tyrewear_gym.studies.speed_profile",
+        "Wear-optimal speed profile of a route against a constant cruise of the same trip "
+        "time, and the Pareto front of wear against trip time.",
+        out_default=Path("results/speed_profile"),
+        out_help="directory for the CSV files, figures and summary.md (created)")
     parser.add_argument("--route", default="country",
                         help="built-in route name or route .json file (default %(default)s)")
     parser.add_argument("--trip-time", type=float, default=None,
                         help="trip time, s (default: a constant cruise at "
                              f"{CRUISE_FRACTION * 100:.0f}%% of the route's lowest speed "
                              "limit)")
-    parser.add_argument("--out", type=Path, default=Path("results/speed_profile"),
-                        help="directory for the CSV files, figures and summary.md "
-                             "(created; default %(default)s)")
     parser.add_argument("--ds", type=float, default=DEFAULT_DS_M, help="distance step, m")
     parser.add_argument("--dv", type=float, default=DEFAULT_DV_MPS, help="speed step, m/s")
     parser.add_argument("--v-start", type=float, default=None,
@@ -264,6 +265,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--pareto-points", type=int, default=DEFAULT_PARETO_POINTS,
                         help="time weights of the Pareto sweep (default %(default)s)")
     args = parser.parse_args(argv)
+    prepare_out(parser, args.out)
     result = run_study(args.route, args.trip_time, v_start=args.v_start, v_end=args.v_end,
                        pareto_points=args.pareto_points, ds=args.ds, dv=args.dv)
     text = write_study(result, args.out)

@@ -1,0 +1,462 @@
+"""The wear-optimal front as driven in the environment, which evaluation measures agents against.
+
+The speed-profile optimiser (:mod:`tyrewear_gym.studies.speed_profile`) prices a profile with
+a quasi-steady model of the car; the environment integrates the car's dynamics under a
+controller. The two disagree by more than the 3 % of wear and 0.5 % of trip time issue 13 allows
+(ProfileController driving the optimum wore 0.74-0.87 times the prediction on country and 1.53
+times on city, and took 1-6 % longer). A gap measured against the prediction would carry that
+bias, so the gap is measured against the front *as driven*:
+
+1. for the episode's route, car (payload included), air and tyre temperature, the optimiser
+   solves a few trip times spanning the agents' trip times, always including the fastest
+   feasible profile (the fast end of what can be driven);
+2. :class:`~tyrewear_gym.drivers.ProfileController` drives each profile in the environment from
+   the episode's own reset (same seed, same options), giving a driven (trip time, wear) point;
+3. the front is the non-dominated driven points (a slower point that wears no less than a
+   faster one is dropped), interpolated linearly in log wear per km against trip time, which
+   keeps it monotone;
+4. an agent's gap is its wear per km over the front's at its own trip time, minus one, in %.
+   A trip time outside the driven front's range gets no gap (NaN) and a note saying why: the
+   front is never extrapolated.
+
+Fronts are cached by everything the optimum depends on (:class:`Conditions`), so the episodes
+of many agents (and repeated seeds of an unrandomised env) share one front; a cached front that
+does not reach a later agent's trip time is extended by a further solve.
+
+Cost: each point is one trip-time solve plus one episode; ``DrivenFront.solve_s`` and
+``drive_s`` hold the seconds spent (``evaluate.py`` prints them).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from tyrewear_gym.checks import check_fields, field, integer, number
+from tyrewear_gym.drivers import ProfileController
+from tyrewear_gym.physics.constants import M_PER_KM
+from tyrewear_gym.road import Route
+from tyrewear_gym.studies.speed_profile import DEFAULT_DS_M, DEFAULT_DV_MPS, SpeedProfile
+from tyrewear_gym.studies.speed_profile.solver import Problem
+from tyrewear_gym.vehicle import VehicleParams
+
+#: Default optima per front: the fastest feasible one and this many minus one trip times.
+DEFAULT_FRONT_POINTS: int = 5
+#: The solved trip times reach this fraction beyond the agents' fastest and slowest trips
+#: (a driven profile takes 0-6 % longer than its prediction, most near the fastest trips).
+DEFAULT_SPAN_MARGIN: float = 0.03
+#: Most further solves to extend a front towards a slower trip time it does not reach.
+DEFAULT_EXTENSIONS: int = 2
+#: The slowest solved trip time is at least this factor above the fastest feasible one (a
+#: trip time within the solver's 0.1 % of the fastest returns the fastest profile itself).
+FASTEST_STEP: float = 1.01
+#: A gap is a ratio minus one, in per cent.
+PERCENT: float = 100.0
+#: Trip times closer than this (relative) are one point of the front.
+SAME_TIME_RTOL: float = 1e-9
+#: A requested trip time with no driven optimum this close (relative; the issue's tolerance
+#: of trip time) gets one, aimed at it: the gap then rests on a drive, not on interpolation.
+AIM_RTOL: float = 0.005
+
+
+class FrontUnavailable(ValueError):
+    """An episode whose optimum cannot be computed or driven (its reason is the message)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class FrontSettings:
+    """How fronts are built.
+
+    points: optima per front (>= 2): the fastest feasible one and ``points - 1`` trip times
+        spaced geometrically over the agents' trip times widened by ``margin``.
+    ds: the optimiser's distance step, m. dv: its speed step, m/s (coarser is faster).
+    margin: fraction (>= 0, < 1) by which the solved trip times reach beyond the agents'.
+    extensions: most further solves (>= 0) to reach a slower trip time the front misses.
+    aim: add an optimum aimed at each requested trip time with no drive within
+        :data:`AIM_RTOL` of it (one solve each; False relies on the interpolation alone).
+    """
+
+    points: int = field(DEFAULT_FRONT_POINTS, check=integer, ge=2)
+    ds: float = field(DEFAULT_DS_M, check=number, gt=0.0)
+    dv: float = field(DEFAULT_DV_MPS, check=number, gt=0.0)
+    margin: float = field(DEFAULT_SPAN_MARGIN, check=number, ge=0.0, lt=1.0)
+    extensions: int = field(DEFAULT_EXTENSIONS, check=integer, ge=0)
+    aim: bool = True
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        if not isinstance(self.aim, (bool, np.bool_)):
+            raise TypeError(f"FrontSettings.aim={self.aim!r}: expected a bool")
+
+
+@dataclasses.dataclass(frozen=True)
+class Conditions:
+    """What an episode's optimum depends on, read from the environment after its reset.
+
+    route: the route driven. vehicle: the car with this episode's mass (payload included).
+    payload_kg: that mass over the configured car's, kg.
+    air_temperature_K, tyre_temperature_K: K. road_factor: the episode's factor on the road's
+    friction (the optimiser plans on the route's own friction; the driven front feels the
+    factor). initial_speed_mps: m/s. finish_distance_m: m. stepping: the env's control period
+    (s), substeps, time limit (s), action mode and laps, which change what a driven episode is.
+    """
+
+    route: Route
+    vehicle: VehicleParams
+    payload_kg: float
+    air_temperature_K: float
+    tyre_temperature_K: float
+    road_factor: float
+    initial_speed_mps: float
+    finish_distance_m: float
+    stepping: tuple
+
+    @classmethod
+    def from_env(cls, env: gym.Env) -> Conditions:
+        """The conditions of the episode ``env`` was just reset to."""
+        base = env.unwrapped
+        cfg, batch = base.config, base.batch
+        mass = float(batch.cars.mass[0])
+        return cls(route=cfg.route, vehicle=cfg.vehicle.replace(mass=mass),
+                   payload_kg=mass - cfg.vehicle.mass,
+                   air_temperature_K=float(batch.cars.t_air[0]),
+                   tyre_temperature_K=float(batch.state.temperature[0, 0]),
+                   road_factor=float(batch.cars.road_factor[0]),
+                   initial_speed_mps=float(cfg.initial_speed),
+                   finish_distance_m=float(cfg.finish_distance),
+                   stepping=(cfg.control_period, cfg.n_substeps, cfg.episode_time_limit,
+                             str(cfg.action_mode.value), cfg.laps))
+
+    def problem(self, settings: FrontSettings) -> Problem:
+        """The optimiser's problem for these conditions; FrontUnavailable if there is none."""
+        action_mode, laps = self.stepping[3], self.stepping[4]
+        if action_mode != "torque":
+            raise FrontUnavailable(f"action_mode={action_mode!r}: ProfileController drives "
+                                   "torque actions only")
+        if laps != 1:
+            raise FrontUnavailable(f"laps={laps}: the optimiser plans one lap")
+        try:
+            return Problem(self.route, ds=settings.ds, dv=settings.dv,
+                           v_start=self.initial_speed_mps, vehicle=self.vehicle,
+                           t_air=self.air_temperature_K,
+                           tyre_temperature=self.tyre_temperature_K)
+        except ValueError as exc:
+            raise FrontUnavailable(f"route {self.route.name!r}: {exc}") from None
+
+
+@dataclasses.dataclass(frozen=True)
+class DrivenPoint:
+    """One optimum and its drive in the environment.
+
+    target_trip_time_s: the trip time asked of the optimiser, s. predicted_trip_time_s,
+    predicted_wear_mm3: the optimiser's (s, mm^3, four tyres). trip_time_s, wear_mm3,
+    distance_m: the driven episode's (s, mm^3, m). success: whether it finished. profile: the
+    optimum.
+    """
+
+    target_trip_time_s: float
+    predicted_trip_time_s: float
+    predicted_wear_mm3: float
+    trip_time_s: float
+    wear_mm3: float
+    distance_m: float
+    success: bool
+    profile: SpeedProfile = dataclasses.field(repr=False, compare=False)
+
+    @property
+    def wear_per_km(self) -> float:
+        """Driven wear of the four tyres per km, mm^3/km."""
+        return self.wear_mm3 / (self.distance_m / M_PER_KM)
+
+    @property
+    def predicted_wear_per_km(self) -> float:
+        """Predicted wear of the four tyres per km of the route, mm^3/km."""
+        return self.predicted_wear_mm3 / (float(self.profile.distance_m[-1]) / M_PER_KM)
+
+
+@dataclasses.dataclass(frozen=True)
+class Gap:
+    """An agent's wear over the front's at its trip time: ``percent`` (NaN where not measured)
+    and ``note`` (why not, else empty)."""
+
+    percent: float
+    note: str = ""
+
+
+def nondominated(points: Sequence[DrivenPoint]) -> tuple[DrivenPoint, ...]:
+    """The finished points of which no faster (or equally fast) point wears as little, sorted
+    by trip time: trip time strictly rising, wear per km strictly falling."""
+    front: list[DrivenPoint] = []
+    for p in sorted((p for p in points if p.success),
+                    key=lambda p: (p.trip_time_s, p.wear_per_km)):
+        if front and p.wear_per_km >= front[-1].wear_per_km:
+            continue  # slower, and wears no less: dominated
+        if front and p.trip_time_s <= front[-1].trip_time_s * (1.0 + SAME_TIME_RTOL):
+            continue  # as fast as the previous, which wears less (sorted by wear second)
+        front.append(p)
+    return tuple(front)
+
+
+@dataclasses.dataclass(frozen=True)
+class DrivenFront:
+    """The optima driven under one :class:`Conditions`: every driven point, the front
+    (:func:`nondominated`), and the seconds spent solving and driving."""
+
+    conditions: Conditions
+    points: tuple[DrivenPoint, ...]
+    solve_s: float = 0.0
+    drive_s: float = 0.0
+    notes: tuple[str, ...] = ()
+
+    @property
+    def front(self) -> tuple[DrivenPoint, ...]:
+        return nondominated(self.points)
+
+    @property
+    def cost_s(self) -> float:
+        """Seconds this front has cost so far (solves and drives)."""
+        return self.solve_s + self.drive_s
+
+    @property
+    def trip_time_range_s(self) -> tuple[float, float]:
+        """The front's fastest and slowest driven trip times, s (NaN if it has no point)."""
+        f = self.front
+        return (f[0].trip_time_s, f[-1].trip_time_s) if f else (math.nan, math.nan)
+
+    def wear_per_km_at(self, trip_time: float) -> float:
+        """The front's wear per km at ``trip_time`` (s), mm^3/km: linear in log wear between
+        its points; NaN outside its range."""
+        f = self.front
+        lo, hi = self.trip_time_range_s
+        if not f or not lo <= trip_time <= hi:
+            return math.nan
+        if len(f) == 1:
+            return f[0].wear_per_km
+        times = np.array([p.trip_time_s for p in f])
+        log_wear = np.log([p.wear_per_km for p in f])
+        return float(np.exp(np.interp(trip_time, times, log_wear)))
+
+    def gap(self, trip_time: float, wear_per_km: float) -> Gap:
+        """An episode's gap to this front (see the module's docstring)."""
+        lo, hi = self.trip_time_range_s
+        if not math.isfinite(lo):
+            return Gap(math.nan, "no optimum could be driven: " + "; ".join(self.notes))
+        if trip_time < lo:
+            return Gap(math.nan, f"faster ({trip_time:.1f} s) than the fastest optimum as "
+                                 f"driven ({lo:.1f} s)")
+        if trip_time > hi:
+            return Gap(math.nan, f"slower ({trip_time:.1f} s) than the slowest optimum "
+                                 f"driven ({hi:.1f} s)")
+        return Gap((wear_per_km / self.wear_per_km_at(trip_time) - 1.0) * PERCENT)
+
+    def predicted_time_for(self, trip_time: float) -> float:
+        """The trip time to ask of the optimiser for a drive of ``trip_time`` (s), by
+        interpolating the front's (driven, predicted) trip times; NaN outside its range."""
+        f = self.front
+        lo, hi = self.trip_time_range_s
+        if not f or not lo <= trip_time <= hi:
+            return math.nan
+        return float(np.interp(trip_time, [p.trip_time_s for p in f],
+                               [p.predicted_trip_time_s for p in f]))
+
+
+def drive(env: gym.Env, seed: int, options: Mapping[str, Any] | None, profile: SpeedProfile,
+          finish_distance_m: float) -> tuple[float, float, float, bool]:
+    """``profile`` driven by ProfileController from ``env.reset(seed=seed, options=options)``:
+    trip time (s), wear of the four tyres (mm^3), distance (m), finished."""
+    controller = profile_controller(profile, finish_distance_m)
+    obs, info = env.reset(seed=seed, options=dict(options) if options else None)
+    done = False
+    while not done:
+        action, _ = controller.predict(obs)
+        obs, _, terminated, truncated, info = env.step(action)
+        done = terminated or truncated
+    return (float(info["time"]), float(np.sum(info["wear_mm3"])), float(info["distance"]),
+            bool(info["is_success"]))
+
+
+def profile_controller(profile: SpeedProfile, finish_distance_m: float) -> ProfileController:
+    """The ProfileController that drives ``profile`` (its defaults: capped by the limits and
+    the bends, as the other controllers)."""
+    return ProfileController(distance_m=profile.distance_m.tolist(),
+                             speed_mps=profile.speed_mps.tolist(),
+                             finish_distance=finish_distance_m)
+
+
+class _Builder:
+    """The growing front of one :class:`Conditions`."""
+
+    def __init__(self, conditions: Conditions, settings: FrontSettings) -> None:
+        self.conditions = conditions
+        self.settings = settings
+        self.points: list[DrivenPoint] = []
+        self.notes: list[str] = []
+        self.solve_s = 0.0
+        self.drive_s = 0.0
+        self._problem: Problem | None = None
+        self.unavailable: str | None = None
+
+    def problem(self) -> Problem:
+        if self._problem is None:
+            self._problem = self.conditions.problem(self.settings)
+        return self._problem
+
+    def snapshot(self) -> DrivenFront:
+        return DrivenFront(self.conditions, tuple(self.points), self.solve_s, self.drive_s,
+                           tuple(self.notes))
+
+    def solve(self, trip_time: float) -> SpeedProfile | None:
+        start = time.perf_counter()
+        try:
+            return self.problem().optimise(trip_time, None)
+        except FrontUnavailable:
+            raise
+        except ValueError as exc:
+            self.notes.append(f"trip_time={trip_time:.6g} s: {exc}")
+            return None
+        finally:
+            self.solve_s += time.perf_counter() - start
+
+    def add(self, env: gym.Env, seed: int, options: Mapping[str, Any] | None,
+            trip_time: float) -> DrivenPoint | None:
+        profile = self.solve(trip_time)
+        if profile is None:
+            return None
+        start = time.perf_counter()
+        t, wear, distance, success = drive(env, seed, options, profile,
+                                           self.conditions.finish_distance_m)
+        self.drive_s += time.perf_counter() - start
+        point = DrivenPoint(trip_time, profile.trip_time_s, profile.total_wear_mm3, t, wear,
+                            distance, success, profile)
+        self.points.append(point)
+        if not success:
+            self.notes.append(f"the optimum of {trip_time:.6g} s did not finish in the env")
+        return point
+
+    def fastest_s(self) -> float:
+        return self.problem().fastest()[1].time_s
+
+    def aim(self, env: gym.Env, seed: int, options: Mapping[str, Any] | None,
+            times: Sequence[float]) -> None:
+        """An optimum aimed at each of ``times`` (s) inside the front with no drive within
+        :data:`AIM_RTOL` of it."""
+        for t in sorted(set(times)):
+            front = self.snapshot()
+            near = any(abs(p.trip_time_s - t) <= AIM_RTOL * t for p in self.points if p.success)
+            target = front.predicted_time_for(t)
+            if not near and math.isfinite(target):
+                self.add(env, seed, options, target)
+
+    def cover(self, env: gym.Env, seed: int, options: Mapping[str, Any] | None,
+              lo: float, hi: float) -> None:
+        """Solve and drive until the front reaches from ``lo`` to ``hi`` (s) or can go no
+        further: the fastest profile first, then trip times spread over the span."""
+        s = self.settings
+        if not self.points:
+            fastest = self.fastest_s()
+            self.add(env, seed, options, fastest)
+            low = max(fastest * FASTEST_STEP, lo * (1.0 - s.margin))
+            high = max(hi * (1.0 + s.margin), low)
+            for target in np.unique(np.geomspace(low, high, s.points - 1)):
+                self.add(env, seed, options, float(target))
+        for _ in range(s.extensions):
+            done = [p for p in self.points if p.success]
+            if not done or max(p.trip_time_s for p in done) >= hi:
+                break
+            slowest = max(done, key=lambda p: p.trip_time_s)
+            # The drive takes a little longer than its prediction: scale the prediction.
+            target = slowest.predicted_trip_time_s * hi / slowest.trip_time_s * (1.0 + s.margin)
+            if self.add(env, seed, options, target) is None:
+                break
+
+
+class OptimumFronts:
+    """Driven fronts, cached by :class:`Conditions` (see the module's docstring).
+
+    ``solves`` counts the optimiser's solves, ``seconds`` the time all fronts cost.
+    """
+
+    def __init__(self, settings: FrontSettings | None = None) -> None:
+        self.settings = settings or FrontSettings()
+        if not isinstance(self.settings, FrontSettings):
+            raise TypeError(f"settings={settings!r}: expected a FrontSettings")
+        self._builders: dict[Conditions, _Builder] = {}
+        self._optima: dict[tuple[Conditions, float], DrivenPoint] = {}
+
+    @property
+    def fronts(self) -> list[DrivenFront]:
+        """Every front built so far."""
+        return [b.snapshot() for b in self._builders.values()]
+
+    @property
+    def seconds(self) -> float:
+        return sum(b.solve_s + b.drive_s for b in self._builders.values())
+
+    @property
+    def solves(self) -> int:
+        return sum(len(b.points) for b in self._builders.values())
+
+    def _builder(self, env: gym.Env, seed: int,
+                 options: Mapping[str, Any] | None) -> _Builder:
+        env.reset(seed=seed, options=dict(options) if options else None)
+        conditions = Conditions.from_env(env)
+        if conditions not in self._builders:
+            self._builders[conditions] = _Builder(conditions, self.settings)
+        return self._builders[conditions]
+
+    def front(self, env: gym.Env, seed: int, options: Mapping[str, Any] | None,
+              trip_times: Sequence[float]) -> DrivenFront:
+        """The front of the episode ``env.reset(seed=seed, options=options)``, reaching the
+        ``trip_times`` (s) where it can. FrontUnavailable if the episode has no optimum."""
+        b = self._builder(env, seed, options)
+        if b.unavailable is not None:
+            raise FrontUnavailable(b.unavailable)
+        times = [float(t) for t in trip_times if math.isfinite(t)]
+        try:
+            if times or not b.points:
+                lo, hi = (min(times), max(times)) if times else (b.fastest_s(),) * 2
+                b.cover(env, seed, options, lo, hi)
+                if self.settings.aim:
+                    b.aim(env, seed, options, times)
+        except FrontUnavailable as exc:
+            b.unavailable = str(exc)
+            raise
+        return b.snapshot()
+
+    def optimum(self, env: gym.Env, seed: int, options: Mapping[str, Any] | None,
+                trip_time: float) -> tuple[SpeedProfile, str]:
+        """The optimum to drive for a trip of ``trip_time`` (s) as driven, and a note: the
+        trip time asked of the optimiser follows from the front's (driven, predicted) pairs;
+        below the fastest drive it is the fastest profile (noted)."""
+        front = self.front(env, seed, options, [trip_time])
+        key = (front.conditions, round(float(trip_time), 6))
+        b = self._builders[front.conditions]
+        if key in self._optima:
+            return self._optima[key].profile, ""
+        lo, hi = front.trip_time_range_s
+        if not front.front:
+            raise FrontUnavailable("no optimum could be driven: " + "; ".join(front.notes))
+        if trip_time <= lo:
+            fastest = front.front[0]
+            return fastest.profile, (f"the fastest optimum as driven ({lo:.1f} s) is slower "
+                                     f"than the {trip_time:.1f} s asked")
+        if trip_time > hi:
+            slowest = front.front[-1]
+            return slowest.profile, (f"the slowest optimum driven ({hi:.1f} s) is faster than "
+                                     f"the {trip_time:.1f} s asked")
+        profile = b.solve(front.predicted_time_for(trip_time))
+        if profile is None:
+            raise FrontUnavailable(b.notes[-1])
+        self._optima[key] = DrivenPoint(trip_time, profile.trip_time_s, profile.total_wear_mm3,
+                                        math.nan, math.nan, math.nan, False, profile)
+        return profile, ""
+
+
+__all__ = ["Conditions", "DrivenFront", "DrivenPoint", "FrontSettings", "FrontUnavailable",
+           "Gap", "OptimumFronts", "drive", "nondominated", "profile_controller"]
