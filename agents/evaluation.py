@@ -365,38 +365,49 @@ def measure_gaps(results: Mapping[str, Sequence[Episode]], fronts: OptimumFronts
     """``results`` with each episode's ``wear_gap_to_optimum`` against the front of its own
     route, car and air as driven in the env (:class:`agents.optimum.OptimumFronts`, which
     caches them), and with ``optimum_at``, a row :data:`OPTIMUM_LABEL`: the optimum at that
-    agent's trip time (or that many seconds), driven by ProfileController."""
+    agent's trip time (or that many seconds), driven by ProfileController.
+
+    Every front is built first (from all agents' trip times of its episodes), and every gap is
+    then measured on the finished front, so that no gap depends on the order of the episodes.
+    """
     names = list(results)
     if OPTIMUM_LABEL in names and optimum_at is not None:
         raise ValueError(f"an agent is labelled {OPTIMUM_LABEL!r}, the optimum's own row")
     n = len(results[names[0]]) if names else 0
     env = make_env(route, env_kwargs)
-    out: dict[str, list[Episode]] = {name: [] for name in names}
-    optimum: list[Episode] = []
+    episodes = []  # (seed, options, the optimum's target or None, why there is no front)
     for k in range(n):
         seed = results[names[0]][k].seed
         options = episode_options(route, seed)
         times = [results[name][k].time for name in names if results[name][k].success]
         target = _target_time(results, optimum_at, k) if optimum_at is not None else None
-        front, unavailable = None, ""
+        unavailable = ""
         try:
-            front = fronts.front(env, seed, options, times + ([target] if target else []))
+            fronts.front(env, seed, options, times + ([target] if target else []))
         except FrontUnavailable as exc:
             unavailable = f"no optimum: {exc}"
+        episodes.append((seed, options, target, unavailable))
+    optimum: list[Episode] = []
+    for seed, options, target, unavailable in episodes:
+        if target is not None and not unavailable:
+            profile, note = fronts.optimum(env, seed, options, target)
+            finish = fronts.front(env, seed, options, []).conditions.finish_distance_m
+            ep = run_episode(profile_controller(profile, finish), env, seed, options=options)
+            optimum.append(dataclasses.replace(ep, gap_note=note))
+    out: dict[str, list[Episode]] = {name: [] for name in names}
+    for k, (seed, options, _, unavailable) in enumerate(episodes):
+        front = None if unavailable else fronts.front(env, seed, options, [])
         for name in names:
             out[name].append(_with_gap(results[name][k], front, unavailable))
-        if target is not None and front is not None:
-            profile, note = fronts.optimum(env, seed, options, target)
-            ep = run_episode(profile_controller(profile, front.conditions.finish_distance_m),
-                             env, seed, options=options)
-            front = fronts.front(env, seed, options, [ep.time] if ep.success else [])
-            ep = _with_gap(ep, front, unavailable)
-            if note:
-                ep.gap_note = "; ".join(n for n in (ep.gap_note, note) if n)
-            optimum.append(ep)
-    env.close()
     if optimum:
-        out[OPTIMUM_LABEL] = optimum
+        measured = []
+        for ep in optimum:
+            options = episode_options(route, ep.seed)
+            m = _with_gap(ep, fronts.front(env, ep.seed, options, []), "")
+            m.gap_note = "; ".join(x for x in (m.gap_note, ep.gap_note) if x)
+            measured.append(m)
+        out[OPTIMUM_LABEL] = measured
+    env.close()
     return out
 
 

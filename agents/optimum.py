@@ -247,12 +247,19 @@ class DrivenFront:
         lo, hi = self.trip_time_range_s
         if not math.isfinite(lo):
             return Gap(math.nan, "no optimum could be driven: " + "; ".join(self.notes))
+        f = self.front
         if trip_time < lo:
+            # The front wears no less at a faster trip: the gap is at most this (a bound, not
+            # an extrapolation).
+            bound = (wear_per_km / f[0].wear_per_km - 1.0) * PERCENT
             return Gap(math.nan, f"faster ({trip_time:.1f} s) than the fastest optimum as "
-                                 f"driven ({lo:.1f} s)")
+                                 f"driven ({lo:.1f} s, {f[0].wear_per_km:.4g} mm^3/km): the "
+                                 f"gap is at most {bound:+.1f} %")
         if trip_time > hi:
+            bound = (wear_per_km / f[-1].wear_per_km - 1.0) * PERCENT
             return Gap(math.nan, f"slower ({trip_time:.1f} s) than the slowest optimum "
-                                 f"driven ({hi:.1f} s)")
+                                 f"driven ({hi:.1f} s, {f[-1].wear_per_km:.4g} mm^3/km): the "
+                                 f"gap is at least {bound:+.1f} %")
         return Gap((wear_per_km / self.wear_per_km_at(trip_time) - 1.0) * PERCENT)
 
     def predicted_time_for(self, trip_time: float) -> float:
