@@ -193,8 +193,8 @@ def _evaluate_parser() -> argparse.ArgumentParser:
     p.add_argument("--optimum", action="store_true",
                    help="add the optimum, driven by ProfileController, as a row")
     p.add_argument("--optimum-at", default=None, metavar="AGENT|SECONDS",
-                   help="trip time of the optimum's row: an agent's (default: the first "
-                   "agent's) or a number of seconds")
+                   help="trip time of the optimum's row: an agent's label or a number of "
+                   "seconds; unset: the first agent's")
     p.add_argument("--front-points", type=int, default=d.points,
                    help="optima per front (>= 2), the fastest feasible one included")
     p.add_argument("--front-ds", type=float, default=d.ds, help="optimiser's distance step, m")

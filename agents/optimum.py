@@ -426,9 +426,8 @@ class OptimumFronts:
             raise FrontUnavailable(b.unavailable)
         times = [float(t) for t in trip_times if math.isfinite(t)]
         try:
-            if times or not b.points:
-                lo, hi = (min(times), max(times)) if times else (b.fastest_s(),) * 2
-                b.cover(env, seed, options, lo, hi)
+            if times:  # none: the front as built so far (nothing to measure needs more)
+                b.cover(env, seed, options, min(times), max(times))
                 if self.settings.aim:
                     b.aim(env, seed, options, times)
         except FrontUnavailable as exc:
