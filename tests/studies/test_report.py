@@ -94,11 +94,14 @@ def _calls(path: Path) -> set[str]:
 
 
 @pytest.mark.parametrize("module", ["agents/evaluation.py",
-                                    "tyrewear_gym/studies/speed_profile/report.py"])
+                                    "tyrewear_gym/studies/speed_profile/report.py",
+                                    "tyrewear_gym/studies/validation/output.py",
+                                    "tyrewear_gym/studies/_plotting.py"])
 def test_writers_use_the_layer(module):
     calls = _calls(ROOT / module)
     own = {c for c in calls if c in {"csv.writer", "csv.DictWriter", "np.savetxt",
                                       "matplotlib.pyplot", "matplotlib.use",
-                                      "matplotlib.figure.Figure"}
+                                      "matplotlib.figure.Figure",
+                                      "matplotlib.backends.backend_agg.FigureCanvasAgg"}
            or c.startswith("plt.")}
     assert not own, f"{module} writes outside the report layer: {sorted(own)}"

@@ -12,10 +12,12 @@ from pathlib import Path
 
 import numpy as np
 
+from .report import FIGURE_DPI, new_figure
+
 #: Figure width per panel and height, inches; resolution, dots per inch.
 PANEL_WIDTH_IN: float = 5.0
 FIGURE_HEIGHT_IN: float = 4.0
-DPI: int = 120
+DPI: int = FIGURE_DPI
 #: Style of reference (Dunlop) and fitted lines.
 REFERENCE_STYLE: dict = {"color": "black", "linestyle": "--", "linewidth": 1.2}
 FIT_STYLE: dict = {"color": "tab:gray", "linestyle": ":", "linewidth": 1.2}
@@ -38,12 +40,7 @@ class Panel:
 
 
 def _figure(n_panels: int):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(PANEL_WIDTH_IN * n_panels, FIGURE_HEIGHT_IN), dpi=DPI,
-                 layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure((PANEL_WIDTH_IN * n_panels, FIGURE_HEIGHT_IN), DPI)
     return fig, fig.subplots(1, n_panels, squeeze=False)[0]
 
 

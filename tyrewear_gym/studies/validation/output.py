@@ -12,7 +12,7 @@ from tyrewear_gym.physics import WearLaw
 from tyrewear_gym.physics.constants import KMH_PER_MS
 from tyrewear_gym.vehicle import WHEEL_LABELS
 
-from ..report import Column, markdown_table, study_main, write_csv
+from ..report import Column, markdown_table, new_figure, study_main, write_csv
 from . import anchors as an
 from .study import (
     CONSTANT_SPEEDS_KMH,
@@ -113,13 +113,13 @@ def summary(v: Validation, seconds: float) -> str:
     return "\n".join(lines)
 
 
-def _plot(v: Validation, out: Path) -> list[Path]:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure as MplFigure
+#: Size of the validation's figures, inches.
+FIGURE_SIZE_IN: tuple[float, float] = (11.0, 4.5)
 
+
+def _plot(v: Validation, out: Path) -> list[Path]:
     paths = []
-    fig = MplFigure(figsize=(11, 4.5), dpi=120, layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure(FIGURE_SIZE_IN)
     ax = fig.subplots()
     names = [f"{r}_{d}" for r in ROUTES for d in ROUTE_DRIVERS]
     figs = {f.key: f for f in v.wear[v.default]}
@@ -139,8 +139,7 @@ def _plot(v: Validation, out: Path) -> list[Path]:
     paths.append(out / "wear_by_drive.png")
     fig.savefig(paths[-1])
 
-    fig = MplFigure(figsize=(11, 4.5), dpi=120, layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure(FIGURE_SIZE_IN)
     left, right = fig.subplots(1, 2)
     res = v.laws[v.default]
     for speed in CONSTANT_SPEEDS_KMH:
