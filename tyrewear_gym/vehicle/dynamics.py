@@ -38,6 +38,7 @@ from the lagged body accelerations (``load_transfer_time``).
 
 from __future__ import annotations
 
+import collections
 import math
 
 import numpy as np
@@ -101,13 +102,22 @@ _INV_V_EPS = 1.0 / V_EPS
 #: Wheel spin below which the powertrain is taken as torque- rather than power-limited, rad/s.
 _MIN_POWER_SPIN = 1e-3
 
-# Rows of the per-wheel scratch array of a substep: the wheel's row of the implicit system
-# (right-hand side, diagonal, coupling to the body), whether its spin is prescribed and by how
-# much it changes then, the brake's sign, the wheel's forward speed (at the substep's end once
-# the body is solved), commanded torques, and the wheel's row of d(v_wheel_x)/d(vx, vy, r).
-(_QW, _D, _GX, _GY, _GR, _FIXED, _DOMEGA, _SIGN, _VXW, _DRIVE, _BRAKE, _SOLVED, _AX0, _AX1,
- _AX2, _LOCKED, _INV_D) = range(17)
-_N_SCRATCH = 17
+#: Rows of the per-wheel scratch array of a substep (``w_scr``, (rows, 4)), what the body's
+#: solve and its limiters read and change per wheel: the wheel's row of the implicit system
+#: (:data:`WheelRow`: right-hand side, diagonal and its inverse, coupling to the body), whether
+#: its spin is prescribed and by how much it changes then, the brake's sign, whether the brake
+#: holds it locked, the wheel's forward speed at the substep's start, its commanded torques,
+#: the spin the commanded torques alone give, the wheel's row of d(v_wheel_x)/d(vx, vy, r) and
+#: its spin at the substep's start.
+SCRATCH_ROWS: tuple[str, ...] = (
+    "qw", "d", "inv_d", "gx", "gy", "gr", "fixed", "domega", "sign", "locked", "vxw", "drive",
+    "brake", "solved", "ax0", "ax1", "ax2", "omega")
+_ROW = {name: k for k, name in enumerate(SCRATCH_ROWS)}
+_QW, _D, _INV_D, _GX, _GY, _GR = (_ROW[n] for n in ("qw", "d", "inv_d", "gx", "gy", "gr"))
+_FIXED, _DOMEGA, _SIGN, _LOCKED = (_ROW[n] for n in ("fixed", "domega", "sign", "locked"))
+_VXW, _DRIVE, _BRAKE, _SOLVED = (_ROW[n] for n in ("vxw", "drive", "brake", "solved"))
+_AX0, _AX1, _AX2, _OMEGA = (_ROW[n] for n in ("ax0", "ax1", "ax2", "omega"))
+_N_SCRATCH = len(SCRATCH_ROWS)
 #: Most solves of a substep's body once limiters act, and the change in a prescribed wheel
 #: spin below which they stop, rad/s.
 _LIMITER_PASSES = 4
@@ -236,6 +246,261 @@ def _limit_spin(mode, u0, w, solved, vxw, available, c, dt, w_scr):
     return new
 
 
+# --- Records of a substep's stages ---------------------------------------------------------
+# Each stage below is a small inlined function of plain numbers that returns one of these named
+# tuples (numba keeps them in registers); only _advance_car reads and writes the buffers.
+
+#: What the driver's pedal asks of the powertrain and brakes in a substep: ``available``, the
+#: drive torque the powertrain can give at the driven wheels' spin, N m; ``drive_total`` and
+#: ``brake_total``, the commanded totals before their shares per wheel, N m.
+Powertrain = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples natively
+    "Powertrain", ["available", "drive_total", "brake_total"], module=__name__)
+
+#: The implicit system's body block, symmetric 3x3 ``k`` (``k00``..``k22``, N s/m and its
+#: moments) and generalised forces ``q0, q1, q2`` (N, N, N m) on ``(vx, vy, r)``.
+BodySystem = collections.namedtuple(  # noqa: PYI024
+    "BodySystem", ["k00", "k01", "k02", "k11", "k12", "k22", "q0", "q1", "q2"],
+    module=__name__)
+
+#: A wheel's kinematics in a substep: its angle in the car's frame (``cos_angle``,
+#: ``sin_angle``: steering plus toe), the contact point's velocity in the wheel frame
+#: (``vx``, ``vy``, m/s), and the wheel frame's unit directions as rows of
+#: d(v_wheel)/d(vx, vy, r): ``ax0, ax1, ax2`` forward, ``ay0, ay1, ay2`` left.
+WheelKinematics = collections.namedtuple(  # noqa: PYI024
+    "WheelKinematics",
+    ["cos_angle", "sin_angle", "vx", "vy", "ax0", "ax1", "ax2", "ay0", "ay1", "ay2"],
+    module=__name__)
+
+#: The tyre's damping, N per m/s of slip velocity: ``kx`` longitudinal, ``ky`` lateral.
+TyreDamping = collections.namedtuple(  # noqa: PYI024
+    "TyreDamping", ["kx", "ky"], module=__name__)
+
+#: A wheel's row of the implicit system: right-hand side ``qw`` (N m), diagonal ``d`` and its
+#: inverse, coupling to the body ``gx, gy, gr``; ``fixed`` (1.0: the brake holds it at rest)
+#: and the brake's sign against the spin ``sign`` (0.0: no brake torque).
+WheelRow = collections.namedtuple(  # noqa: PYI024
+    "WheelRow", ["qw", "d", "inv_d", "gx", "gy", "gr", "fixed", "sign"], module=__name__)
+
+#: The body's increments over a substep: ``dvx``, ``dvy`` (m/s), ``dr`` (rad/s).
+BodyIncrement = collections.namedtuple(  # noqa: PYI024
+    "BodyIncrement", ["dvx", "dvy", "dr"], module=__name__)
+
+#: A wheel after the substep: its spin ``omega`` (rad/s) and the torque it received, ``applied``
+#: (N m: commanded, plus what a limiter, the holding brake or the slip controller applied).
+WheelSpin = collections.namedtuple(  # noqa: PYI024
+    "WheelSpin", ["omega", "applied"], module=__name__)
+
+#: The body after the substep: velocities ``vx, vy`` (m/s), yaw rate ``r`` (rad/s), ``yaw``
+#: (rad), position ``x, y`` (m) and the lagged accelerations ``ax, ay`` (m/s^2).
+BodyMotion = collections.namedtuple(  # noqa: PYI024
+    "BodyMotion", ["vx", "vy", "r", "yaw", "x", "y", "ax", "ay"], module=__name__)
+
+
+@kernel_inline
+def _steering_rate_limit(mode, u1, vx, vy, r, steer, c, dt):
+    """The front road-wheel angle after a substep, rad: towards its target (``u1``, or in slip
+    mode the angle giving the front axle the slip angle ``u1``), at most ``max_steer_rate``."""
+    if mode == TORQUE_MODE:
+        target = u1
+    else:
+        target = u1 + math.atan2(vy + c.lf * r, max(abs(vx), V_EPS))
+    target = _clip(target, -c.max_steer, c.max_steer)
+    return steer + _clip(target - steer, -c.max_steer_rate * dt, c.max_steer_rate * dt)
+
+
+@kernel_inline
+def _powertrain(mode, u0, spin, c):
+    """The pedal's torques at the driven wheels' mean spin ``spin`` (rad/s): torque limited at
+    low spin, power limited above; the slip mode commands none (its controller sets spins)."""
+    available = min(c.max_drive_torque, c.max_power / max(abs(spin), _MIN_POWER_SPIN))
+    if mode == TORQUE_MODE:
+        return Powertrain(available, max(u0, 0.0) * available,
+                          max(-u0, 0.0) * c.max_brake_torque)
+    return Powertrain(available, 0.0, 0.0)
+
+
+@kernel_inline
+def _body_system(vx, vy, r, mass, g_along, c, dt):
+    """The implicit system's body block before the tyres: inertia over ``dt``, drag, the
+    centripetal terms and gravity along the road."""
+    return BodySystem(mass / dt, 0.0, 0.0, mass / dt, 0.0, c.yaw_inertia / dt,
+                      -c.drag_area * vx * abs(vx) + mass * r * vy - mass * g_along,
+                      -mass * r * vx, 0.0)
+
+
+@kernel_inline
+def _wheel_kinematics(w, vx, vy, r, cos_steer, sin_steer, c):
+    """Wheel ``w``'s angle (the steering on the front, plus its static toe), its contact
+    velocity in its own frame and its frame's unit directions in the body's coordinates."""
+    xw, yw = c.wheel_x[w], c.wheel_y[w]
+    tc_w, ts_w = c.toe_cos[w], c.toe_sin[w]
+    if w < 2:
+        cd = cos_steer * tc_w - sin_steer * ts_w
+        sd = sin_steer * tc_w + cos_steer * ts_w
+    else:
+        cd, sd = tc_w, ts_w
+    vxb, vyb = vx - r * yw, vy + r * xw
+    return WheelKinematics(cd, sd, cd * vxb + sd * vyb, -sd * vxb + cd * vyb,
+                           cd, sd, -cd * yw + sd * xw, -sd, cd, sd * yw + cd * xw)
+
+
+@kernel_inline
+def _tyre_damping(res, vxw, vyw, vcw, load, torque, surface, tc, re, inertia, dt):
+    """The tyre's damping for the implicit step, N per m/s of slip velocity.
+
+    Laterally, and longitudinally when the slip velocity could change sign within the substep,
+    the secant F / v_slip (>= 0: F has the slip's sign), which cannot overshoot zero slip: that
+    is what keeps a locked wheel from chattering as the car stops. Otherwise, near and past the
+    force peak, longitudinally the tangent dFx/dvc clipped at 0, so that a wheel past its peak
+    locks or spins up as fast as it physically does instead of being held back by the secant's
+    damping. ``torque`` is the torque commanded on the wheel less its rolling resistance, N m.
+    """
+    fx, fy = res.fx, res.fy
+    denom = max(abs(vcw), V_EPS)
+    # The small-slip limit C / |vc|, C = 2 c a^2, a^2 = a0^2 Fz / Fz0 (MODEL.md section 2).
+    small_slip = 2.0 * tc.a0 * tc.a0 * (load / tc.fz0) / denom
+    slip_x = vcw - vxw
+    kx = fx / slip_x if abs(slip_x) > _SECANT_MIN_SLIP else tc.cx * small_slip
+    ky = fy / -vyw if abs(vyw) > _SECANT_MIN_SLIP else tc.cy * small_slip
+    kx, ky = max(kx, 0.0), max(ky, 0.0)
+    slip_rate = re * (torque - re * fx) / inertia
+    heading_for_zero = slip_x * slip_rate < 0.0 and abs(slip_x) <= abs(slip_rate) * dt
+    if res.psi >= 1.0 and not heading_for_zero:
+        # Full sliding: Fx = mu_k Fz (vc - vx) / Vs, whose slope in vc is mu_k Fz vy^2 / Vs^3
+        # plus a friction-falls-with-speed term that is <= 0 and left out (the clip at 0 would
+        # mostly remove it anyway; leaving it out damps a little).
+        vs = res.slip_speed
+        kx = res.mu_k * load * vyw * vyw / (vs * vs * vs) if vs > 0.0 else 0.0
+    elif res.psi >= _TANGENT_PSI and not heading_for_zero:
+        # Near the peak: a finite difference of the brush force at the same friction (the
+        # friction's fall with slip speed only lowers the slope; left out as above).
+        h = _TANGENT_STEP * denom
+        sx_h, sy_h = theoretical_slip_velocity_kernel(vxw, vyw, vcw + h)
+        fx_h = brush_kernel(sx_h, sy_h, load, surface * tc.mu0, res.mu_k, tc.a0, tc.fz0,
+                            tc.cx, tc.cy).fx
+        kx = max((fx_h - fx) / h, 0.0)
+    return TyreDamping(kx, ky)
+
+
+@kernel_inline
+def _add_tyre(s, kin, fx, fy, damping):
+    """The body block with one tyre's forces and damping added (through its wheel frame)."""
+    kx, ky = damping.kx, damping.ky
+    ax0, ax1, ax2, ay0, ay1, ay2 = kin.ax0, kin.ax1, kin.ax2, kin.ay0, kin.ay1, kin.ay2
+    return BodySystem(s.k00 + (kx * ax0 * ax0 + ky * ay0 * ay0),
+                      s.k01 + (kx * ax0 * ax1 + ky * ay0 * ay1),
+                      s.k02 + (kx * ax0 * ax2 + ky * ay0 * ay2),
+                      s.k11 + (kx * ax1 * ax1 + ky * ay1 * ay1),
+                      s.k12 + (kx * ax1 * ax2 + ky * ay1 * ay2),
+                      s.k22 + (kx * ax2 * ax2 + ky * ay2 * ay2),
+                      s.q0 + (ax0 * fx + ay0 * fy),
+                      s.q1 + (ax1 * fx + ay1 * fy),
+                      s.q2 + (ax2 * fx + ay2 * fy))
+
+
+@kernel_inline
+def _wheel_row(kin, fx, kx, omega, drive, brake, t_roll, re, inertia, dt):
+    """Wheel's row of the implicit system, and whether its brake holds it: a braked wheel at
+    rest stays locked while the brake can hold the torque on it (Coulomb friction)."""
+    t_net = drive - re * fx
+    fixed = 0.0
+    sign = 0.0
+    if brake > 0.0:
+        if omega == 0.0:
+            if abs(t_net) <= brake:
+                fixed = 1.0
+            else:
+                sign = math.copysign(1.0, t_net)
+        else:
+            sign = math.copysign(1.0, omega)
+    d = inertia / dt + kx * re * re
+    coupling = -kx * re
+    return WheelRow(t_net - brake * sign - t_roll, d, 1.0 / d, coupling * kin.ax0,
+                    coupling * kin.ax1, coupling * kin.ax2, fixed, sign)
+
+
+@kernel_inline
+def _store_wheel_row(w_scr, w, row, kin, omega, drive, brake):
+    """Keep wheel ``w``'s row, what the limiters need and its spin in the scratch array."""
+    w_scr[_QW, w], w_scr[_D, w], w_scr[_INV_D, w] = row.qw, row.d, row.inv_d
+    w_scr[_GX, w], w_scr[_GY, w], w_scr[_GR, w] = row.gx, row.gy, row.gr
+    w_scr[_FIXED, w], w_scr[_DOMEGA, w], w_scr[_SIGN, w] = row.fixed, 0.0, row.sign
+    w_scr[_LOCKED, w] = row.fixed
+    w_scr[_VXW, w], w_scr[_DRIVE, w], w_scr[_BRAKE, w] = kin.vx, drive, brake
+    w_scr[_AX0, w], w_scr[_AX1, w], w_scr[_AX2, w] = kin.ax0, kin.ax1, kin.ax2
+    w_scr[_OMEGA, w] = omega
+
+
+@kernel_inline
+def _body_solve(mode, u0, available, s, c, dt, w_scr):
+    """The body's increments over the substep, with the limiters acting on the wheels.
+
+    Pass 1: wheels free (but locked ones). Then, while a limiter or a stopping brake acts,
+    those wheels get their spin prescribed and the body is solved again with it; the targets
+    follow the wheel's speed at the substep's end, which moves with the body's solution, so
+    this repeats until the prescribed spins settle (a few passes).
+    """
+    k = (s.k00, s.k01, s.k02, s.k11, s.k12, s.k22)
+    q = (s.q0, s.q1, s.q2)
+    dvx, dvy, dr = _solve_body(k, q, w_scr)
+    for w in range(N_WHEELS):
+        w_scr[_SOLVED, w] = w_scr[_OMEGA, w] + _wheel_increment(w_scr, w, dvx, dvy, dr)
+    for _ in range(_LIMITER_PASSES):
+        changed = False
+        for w in range(N_WHEELS):
+            if w_scr[_LOCKED, w] != 0.0:
+                continue
+            omega, solved = w_scr[_OMEGA, w], w_scr[_SOLVED, w]
+            vxw_end = (w_scr[_VXW, w] + w_scr[_AX0, w] * dvx + w_scr[_AX1, w] * dvy
+                       + w_scr[_AX2, w] * dr)
+            if w_scr[_SIGN, w] != 0.0 and solved * w_scr[_SIGN, w] < 0.0:
+                new = 0.0  # the brake stopped the wheel within the substep
+            else:
+                new = _limit_spin(mode, u0, w, solved, vxw_end, available, c, dt, w_scr)
+            if new != solved:
+                step = new - omega
+                if w_scr[_FIXED, w] == 0.0 or abs(w_scr[_DOMEGA, w] - step) > _SPIN_TOLERANCE:
+                    changed = True
+                w_scr[_FIXED, w], w_scr[_DOMEGA, w] = 1.0, step
+            elif w_scr[_FIXED, w] != 0.0:
+                w_scr[_FIXED, w] = 0.0
+                changed = True
+        if not changed:
+            break
+        dvx, dvy, dr = _solve_body(k, q, w_scr)
+    return BodyIncrement(dvx, dvy, dr)
+
+
+@kernel_inline
+def _wheel_spin_update(w_scr, w, inc):
+    """Wheel ``w``'s spin after the substep and the torque it received: beyond its commanded
+    torque, what the limiter, the holding brake or the slip controller applied (the wheel's
+    row of the implicit system)."""
+    dvx, dvy, dr = inc.dvx, inc.dvy, inc.dr
+    domega = _wheel_increment(w_scr, w, dvx, dvy, dr)
+    extra = 0.0
+    if w_scr[_FIXED, w] != 0.0:
+        extra = (w_scr[_D, w] * domega + w_scr[_GX, w] * dvx + w_scr[_GY, w] * dvy
+                 + w_scr[_GR, w] * dr - w_scr[_QW, w])
+    commanded = w_scr[_DRIVE, w] - w_scr[_BRAKE, w] * w_scr[_SIGN, w]
+    return WheelSpin(w_scr[_OMEGA, w] + domega, commanded + extra)
+
+
+@kernel_inline
+def _body_motion(vx, vy, r, yaw, x, y, ax, ay, inc, lag, g_along, dt):
+    """The body after the substep: the accelerations the suspension feels (body frame,
+    centripetal terms included) through the load-transfer lag, the velocities, the heading and
+    the position (semi-implicit: the new velocities move the car)."""
+    dvx, dvy, dr = inc.dvx, inc.dvy, inc.dr
+    ax_new = ax + lag * (dvx / dt - r * vy + g_along - ax)
+    ay_new = ay + lag * (dvy / dt + r * vx - ay)
+    vx, vy, r = vx + dvx, vy + dvy, r + dr
+    yaw = yaw + r * dt
+    x = x + (vx * math.cos(yaw) - vy * math.sin(yaw)) * dt
+    y = y + (vx * math.sin(yaw) + vy * math.cos(yaw)) * dt
+    return BodyMotion(vx, vy, r, yaw, x, y, ax_new, ay_new)
+
+
 @kernel_inline
 def _advance_car(sc, wh, ob, i, mode, u0, u1, mass, t_air, surface, grade, c, tc, dt, lag,
                  n_substeps, w_scr):
@@ -244,207 +509,73 @@ def _advance_car(sc, wh, ob, i, mode, u0, u1, mass, t_air, surface, grade, c, tc
     load-transfer filter's gain for ``dt``. The outputs buffer ``ob`` receives the last
     substep's forces.
 
-    One function for all of a car's substeps, because numba reference-counts the arrays an
-    inlined function takes each time it is entered."""
+    Each substep runs the stages above in turn: steering, powertrain, per wheel its kinematics,
+    tyre (forces, thermal model and wear), damping and row of the implicit system, then the
+    body's solve with the limiters, the wheels' spin and the body's motion. This function only
+    moves numbers between the buffers and the stages. It is one function for all of a car's
+    substeps, because numba reference-counts the arrays an inlined function takes each time it
+    is entered."""
     inv_hyp = 1.0 / math.sqrt(1.0 + grade * grade)
     cos_grade, g_along = inv_hyp, G * grade * inv_hyp  # cos(theta), g sin(theta)
+    re, inertia = c.rolling_radius, c.wheel_inertia
     for k in range(n_substeps):
         last = k == n_substeps - 1
         vx, vy, r = sc[S_VX, i], sc[S_VY, i], sc[S_YAW_RATE, i]
-        re, inertia = c.rolling_radius, c.wheel_inertia
-
-        # Steering actuator, rate limited.
-        if mode == TORQUE_MODE:
-            target = u1
-        else:
-            target = u1 + math.atan2(vy + c.lf * r, max(abs(vx), V_EPS))
-        target = _clip(target, -c.max_steer, c.max_steer)
-        steer = sc[S_STEER, i] + _clip(target - sc[S_STEER, i], -c.max_steer_rate * dt,
-                                    c.max_steer_rate * dt)
+        steer = _steering_rate_limit(mode, u1, vx, vy, r, sc[S_STEER, i], c, dt)
         sc[S_STEER, i] = steer
-
-        # Powertrain: torque limited at low spin, power limited above.
         spin = 0.0
         for w in range(N_WHEELS):
             spin += c.drive_share[w] * wh[W_OMEGA, i, w]
-        available = min(c.max_drive_torque, c.max_power / max(abs(spin), _MIN_POWER_SPIN))
-        if mode == TORQUE_MODE:
-            drive_total = max(u0, 0.0) * available
-            brake_total = max(-u0, 0.0) * c.max_brake_torque
-        else:
-            drive_total = 0.0
-            brake_total = 0.0
+        pt = _powertrain(mode, u0, spin, c)
 
         cos_steer, sin_steer = math.cos(steer), math.sin(steer)
         fz = wheel_loads_kernel(mass, sc[S_AX, i], sc[S_AY, i], cos_grade, c)
-        # Generalised forces on (vx, vy, r) and the 3x3 block of the implicit matrix.
-        q0 = -c.drag_area * vx * abs(vx) + mass * r * vy - mass * g_along
-        q1 = -mass * r * vx
-        q2 = 0.0
-        k00, k01, k02, k11, k12, k22 = mass / dt, 0.0, 0.0, mass / dt, 0.0, c.yaw_inertia / dt
+        body = _body_system(vx, vy, r, mass, g_along, c, dt)
         for w in range(N_WHEELS):
-            xw, yw = c.wheel_x[w], c.wheel_y[w]
-            # The wheel's angle: the steering (front) plus its static toe.
-            tc_w, ts_w = c.toe_cos[w], c.toe_sin[w]
-            if w < 2:
-                cd = cos_steer * tc_w - sin_steer * ts_w
-                sd = sin_steer * tc_w + cos_steer * ts_w
-            else:
-                cd, sd = tc_w, ts_w
-            vxb, vyb = vx - r * yw, vy + r * xw
-            vxw, vyw = cd * vxb + sd * vyb, -sd * vxb + cd * vyb
-            vcw = re * wh[W_OMEGA, i, w]
-            load = max(fz[w], 0.0)
+            kin = _wheel_kinematics(w, vx, vy, r, cos_steer, sin_steer, c)
             omega = wh[W_OMEGA, i, w]
+            vcw = re * omega
+            load = max(fz[w], 0.0)
             res = tyre_step_kernel(wh[W_TEMPERATURE, i, w], wh[W_CARCASS_TEMPERATURE, i, w],
-                                   wh[W_WEAR, i, w], wh[W_FRICTION_WORK, i, w], vxw, vyw, vcw,
-                                   load, t_air, surface, dt, tc)
+                                   wh[W_WEAR, i, w], wh[W_FRICTION_WORK, i, w], kin.vx, kin.vy,
+                                   vcw, load, t_air, surface, dt, tc)
             wh[W_TEMPERATURE, i, w] = res.temperature
             wh[W_CARCASS_TEMPERATURE, i, w] = res.carcass_temperature
             wh[W_PRESSURE, i, w] = res.pressure
             wh[W_WEAR, i, w], wh[W_FRICTION_WORK, i, w] = res.wear_volume, res.friction_work
-            fx, fy = res.fx, res.fy
             t_roll = rolling_resistance_torque(res.f_roll, omega, re)
-
-            # Damping of the tyre, N per m/s of slip velocity. Laterally, and longitudinally when
-            # the slip velocity could change sign within the substep, the secant F / v_slip (>= 0:
-            # F has the slip's sign), which cannot overshoot zero slip: that is what keeps a
-            # locked wheel from chattering as the car stops. Otherwise, near and past the force
-            # peak, longitudinally the tangent dFx/dvc clipped at 0, so that a wheel past its peak
-            # locks or spins up as fast as it physically does instead of being held back by the
-            # secant's damping.
-            denom = max(abs(vcw), V_EPS)
-            # The small-slip limit C / |vc|, C = 2 c a^2, a^2 = a0^2 Fz / Fz0 (MODEL.md section 2).
-            small_slip = 2.0 * tc.a0 * tc.a0 * (load / tc.fz0) / denom
-            slip_x = vcw - vxw
-            kx = fx / slip_x if abs(slip_x) > _SECANT_MIN_SLIP else tc.cx * small_slip
-            ky = fy / -vyw if abs(vyw) > _SECANT_MIN_SLIP else tc.cy * small_slip
-            kx, ky = max(kx, 0.0), max(ky, 0.0)
-            torque = wheel_torque_estimate(drive_total, brake_total, w, omega, c) - t_roll
-            slip_rate = re * (torque - re * fx) / inertia
-            heading_for_zero = slip_x * slip_rate < 0.0 and abs(slip_x) <= abs(slip_rate) * dt
-            if res.psi >= 1.0 and not heading_for_zero:
-                # Full sliding: Fx = mu_k Fz (vc - vx) / Vs, whose slope in vc is
-                # mu_k Fz vy^2 / Vs^3 plus a friction-falls-with-speed term that is <= 0 and left
-                # out (the clip at 0 would mostly remove it anyway; leaving it out damps a little).
-                vs = res.slip_speed
-                kx = res.mu_k * load * vyw * vyw / (vs * vs * vs) if vs > 0.0 else 0.0
-            elif res.psi >= _TANGENT_PSI and not heading_for_zero:
-                # Near the peak: a finite difference of the brush force at the same friction
-                # (the friction's fall with slip speed only lowers the slope; left out as above).
-                h = _TANGENT_STEP * denom
-                sx_h, sy_h = theoretical_slip_velocity_kernel(vxw, vyw, vcw + h)
-                fx_h = brush_kernel(sx_h, sy_h, load, surface * tc.mu0, res.mu_k, tc.a0, tc.fz0,
-                                    tc.cx, tc.cy).fx
-                kx = max((fx_h - fx) / h, 0.0)
-
-            # Wheel-frame unit directions as rows of d(v_wheel)/d(vx, vy, r).
-            ax0, ax1, ax2 = cd, sd, -cd * yw + sd * xw
-            ay0, ay1, ay2 = -sd, cd, sd * yw + cd * xw
-            q0 += ax0 * fx + ay0 * fy
-            q1 += ax1 * fx + ay1 * fy
-            q2 += ax2 * fx + ay2 * fy
-            k00 += kx * ax0 * ax0 + ky * ay0 * ay0
-            k01 += kx * ax0 * ax1 + ky * ay0 * ay1
-            k02 += kx * ax0 * ax2 + ky * ay0 * ay2
-            k11 += kx * ax1 * ax1 + ky * ay1 * ay1
-            k12 += kx * ax1 * ax2 + ky * ay1 * ay2
-            k22 += kx * ax2 * ax2 + ky * ay2 * ay2
-
-            drive = drive_total * c.drive_share[w]
-            brake = brake_total * c.brake_share[w]
-            t_net = drive - re * fx
-            fixed = 0.0
-            sign = 0.0
-            if brake > 0.0:
-                if omega == 0.0:
-                    if abs(t_net) <= brake:
-                        fixed = 1.0  # locked: the brake holds the wheel (Coulomb friction)
-                    else:
-                        sign = math.copysign(1.0, t_net)
-                else:
-                    sign = math.copysign(1.0, omega)
-            w_scr[_QW, w] = t_net - brake * sign - t_roll
-            w_scr[_D, w] = inertia / dt + kx * re * re
-            w_scr[_INV_D, w] = 1.0 / w_scr[_D, w]
-            coupling = -kx * re
-            w_scr[_GX, w] = coupling * ax0
-            w_scr[_GY, w] = coupling * ax1
-            w_scr[_GR, w] = coupling * ax2
-            w_scr[_FIXED, w], w_scr[_DOMEGA, w], w_scr[_SIGN, w] = fixed, 0.0, sign
-            w_scr[_LOCKED, w] = fixed
-            w_scr[_VXW, w], w_scr[_DRIVE, w], w_scr[_BRAKE, w] = vxw, drive, brake
-            w_scr[_AX0, w], w_scr[_AX1, w], w_scr[_AX2, w] = ax0, ax1, ax2
+            torque = wheel_torque_estimate(pt.drive_total, pt.brake_total, w, omega, c) - t_roll
+            damping = _tyre_damping(res, kin.vx, kin.vy, vcw, load, torque, surface, tc, re,
+                                    inertia, dt)
+            body = _add_tyre(body, kin, res.fx, res.fy, damping)
+            drive = pt.drive_total * c.drive_share[w]
+            brake = pt.brake_total * c.brake_share[w]
+            row = _wheel_row(kin, res.fx, damping.kx, omega, drive, brake, t_roll, re, inertia,
+                             dt)
+            _store_wheel_row(w_scr, w, row, kin, omega, drive, brake)
             if last:
-                ob[O_FX, i, w], ob[O_FY, i, w], ob[O_FZ, i, w] = fx, fy, load
-                ob[O_KAPPA, i, w] = slip_ratio_kernel(vxw, vcw)
-                ob[O_ALPHA, i, w] = slip_angle_kernel(vxw, vyw)
+                ob[O_FX, i, w], ob[O_FY, i, w], ob[O_FZ, i, w] = res.fx, res.fy, load
+                ob[O_KAPPA, i, w] = slip_ratio_kernel(kin.vx, vcw)
+                ob[O_ALPHA, i, w] = slip_angle_kernel(kin.vx, kin.vy)
                 ob[O_P_FRICTION, i, w] = res.p_friction
 
-        # Pass 1: wheels free (but locked ones). Then, while a limiter or a stopping brake acts,
-        # those wheels get their spin prescribed and the body is solved again with it; the targets
-        # follow the wheel's speed at the substep's end, which moves with the body's solution, so
-        # this repeats until the prescribed spins settle (a few passes).
-        k = (k00, k01, k02, k11, k12, k22)
-        q = (q0, q1, q2)
-        dvx, dvy, dr = _solve_body(k, q, w_scr)
-        for w in range(N_WHEELS):
-            w_scr[_SOLVED, w] = wh[W_OMEGA, i, w] + _wheel_increment(w_scr, w, dvx, dvy, dr)
-        for _ in range(_LIMITER_PASSES):
-            changed = False
-            for w in range(N_WHEELS):
-                if w_scr[_LOCKED, w] != 0.0:
-                    continue
-                omega, solved = wh[W_OMEGA, i, w], w_scr[_SOLVED, w]
-                vxw_end = (w_scr[_VXW, w] + w_scr[_AX0, w] * dvx + w_scr[_AX1, w] * dvy
-                           + w_scr[_AX2, w] * dr)
-                if w_scr[_SIGN, w] != 0.0 and solved * w_scr[_SIGN, w] < 0.0:
-                    new = 0.0  # the brake stopped the wheel within the substep
-                else:
-                    new = _limit_spin(mode, u0, w, solved, vxw_end, available, c, dt, w_scr)
-                if new != solved:
-                    step = new - omega
-                    if w_scr[_FIXED, w] == 0.0 or abs(w_scr[_DOMEGA, w] - step) > _SPIN_TOLERANCE:
-                        changed = True
-                    w_scr[_FIXED, w], w_scr[_DOMEGA, w] = 1.0, step
-                elif w_scr[_FIXED, w] != 0.0:
-                    w_scr[_FIXED, w] = 0.0
-                    changed = True
-            if not changed:
-                break
-            dvx, dvy, dr = _solve_body(k, q, w_scr)
-
+        inc = _body_solve(mode, u0, pt.available, body, c, dt, w_scr)
         energy = 0.0
         for w in range(N_WHEELS):
-            domega = _wheel_increment(w_scr, w, dvx, dvy, dr)
-            # Torque the wheel received beyond its commanded torque: what the limiter, the holding
-            # brake or the slip controller applied (the wheel's row of the implicit system).
-            extra = 0.0
-            if w_scr[_FIXED, w] != 0.0:
-                extra = (w_scr[_D, w] * domega + w_scr[_GX, w] * dvx + w_scr[_GY, w] * dvy
-                         + w_scr[_GR, w] * dr - w_scr[_QW, w])
-            new = wh[W_OMEGA, i, w] + domega
-            wh[W_OMEGA, i, w] = new
-            commanded = w_scr[_DRIVE, w] - w_scr[_BRAKE, w] * w_scr[_SIGN, w]
-            applied = commanded + extra
+            spun = _wheel_spin_update(w_scr, w, inc)
+            wh[W_OMEGA, i, w] = spun.omega
             if last:
                 # Torque along the spin drives, against it brakes.
-                along = applied if new >= 0.0 else -applied
+                along = spun.applied if spun.omega >= 0.0 else -spun.applied
                 ob[O_DRIVE_TORQUE, i, w] = max(along, 0.0)
                 ob[O_BRAKE_TORQUE, i, w] = max(-along, 0.0)
-            energy += max(applied * new, 0.0) * dt
+            energy += max(spun.applied * spun.omega, 0.0) * dt
         sc[S_DRIVE_ENERGY, i] += energy
 
-        # Accelerations felt by the suspension (body frame, centripetal terms included), lagged.
-        sc[S_AX, i] += lag * (dvx / dt - r * vy + g_along - sc[S_AX, i])
-        sc[S_AY, i] += lag * (dvy / dt + r * vx - sc[S_AY, i])
-
-        vx, vy, r = vx + dvx, vy + dvy, r + dr
-        sc[S_VX, i], sc[S_VY, i], sc[S_YAW_RATE, i] = vx, vy, r
-        yaw = sc[S_YAW, i] + r * dt
-        sc[S_YAW, i] = yaw
-        sc[S_X, i] += (vx * math.cos(yaw) - vy * math.sin(yaw)) * dt
-        sc[S_Y, i] += (vx * math.sin(yaw) + vy * math.cos(yaw)) * dt
+        m = _body_motion(vx, vy, r, sc[S_YAW, i], sc[S_X, i], sc[S_Y, i], sc[S_AX, i],
+                         sc[S_AY, i], inc, lag, g_along, dt)
+        sc[S_VX, i], sc[S_VY, i], sc[S_YAW_RATE, i], sc[S_YAW, i] = m.vx, m.vy, m.r, m.yaw
+        sc[S_X, i], sc[S_Y, i], sc[S_AX, i], sc[S_AY, i] = m.x, m.y, m.ax, m.ay
 
 
 @kernel_inline
