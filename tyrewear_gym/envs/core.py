@@ -8,6 +8,7 @@ and the vector environment run the same code.
 
 from __future__ import annotations
 
+import collections
 import math
 import os
 from concurrent.futures import ThreadPoolExecutor
@@ -17,17 +18,18 @@ import numpy as np
 from numba import njit
 
 from .._jit import kernel, kernel_inline
+from .._packed import PackedRecords
 from ..physics.constants import M_PER_KM, MM3_PER_M3
-from ..physics.params import TyreConsts
+from ..physics.params import TyreParams
 from ..physics.wear import projected_life_kernel, tread_depth_kernel
 from ..road.projection import project_point, sample_profile, wrap_angle
 from ..road.route import RouteArrays
-from ..vehicle import SLIP_MODE, TORQUE_MODE, VehicleOutputs, initial_state
+from ..vehicle import SLIP_MODE, TORQUE_MODE, VehicleOutputs, VehicleParams, initial_state
 from ..vehicle import state as vs
 from ..vehicle.dynamics import N_SCRATCH, advance_car, load_transfer_gain
-from ..vehicle.params import N_WHEELS, VehicleConsts
+from ..vehicle.params import N_WHEELS
 from . import observation as ob
-from .config import PARALLEL_MIN_CARS, ActionMode, EnvConfig, RewardConsts
+from .config import PARALLEL_MIN_CARS, ActionMode, EnvConfig, RewardWeights
 
 #: Names of the reward's terms, in the order of :attr:`CarBatch.terms` columns.
 REWARD_TERMS: tuple[str, ...] = ("progress", "time", "wear", "temperature", "speeding",
@@ -132,6 +134,31 @@ def _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, ti
     _put(obs, i, ob.I_AIR, cars[C_T_AIR, i])
 
 
+#: The step's own constants (one batch's, for all its cars): ``mode`` (``TORQUE_MODE`` or
+#: ``SLIP_MODE``), the actions' scales to physical controls, the substep ``dt`` (s) and
+#: ``n_substeps``, ``control_period`` (s), the ``finish`` distance (m) and ``time_limit`` (s),
+#: and the route's scalars (those of :class:`~tyrewear_gym.road.route.RouteArrays` beside its
+#: table).
+StepConsts = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples natively
+    "StepConsts",
+    ["mode", "action_scale_0", "action_scale_1", "dt", "n_substeps", "control_period",
+     "finish", "time_limit", "route_length", "route_ds", "route_closed", "route_half_width"],
+    module=__name__)
+
+#: Everything constant that :func:`env_step_kernel` takes, packed into one float64 array (one
+#: pointer to unbox per call instead of some 80 numbers in nested tuples): the step's, the
+#: vehicle's, the tyre's and the reward's constants. The examples fix each field's kind (the
+#: vehicle's slip targets given, so that making it does not search the tyre's force peak).
+STEP_RECORDS = PackedRecords(
+    "StepRecords",
+    step=StepConsts(TORQUE_MODE, 1.0, 1.0, 0.02, 5, 0.1, 1.0, 1.0, 1.0, 1.0, False, 1.0),
+    vehicle=VehicleParams(abs_slip=-0.1, tc_slip=0.1).consts(),
+    tyre=TyreParams().consts(),
+    reward=RewardWeights().consts(),
+)
+_unpack_step_records = STEP_RECORDS.unpack
+
+
 #: ``@kernel`` that releases the GIL: for the step, which threads run on parts of a batch.
 _kernel_nogil = njit(cache=True, error_model="numpy", nogil=True)
 
@@ -148,17 +175,17 @@ def observe_kernel(scalars, wheels, outputs, cars, tyre_rows, route, index, fini
 
 @_kernel_nogil
 def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre_rows, hint,
-                    obs, terms, mode, action_scale_0, action_scale_1, vehicle, tyre, route,
-                    weights, dt, n_substeps, control_period, finish, time_limit):
+                    obs, terms, consts, route_table):
     """One environment step of cars ``lo`` to ``hi - 1``: drive, locate on the route, reward,
     end, observe.
 
     ``actions`` (n, 2) are clipped to [-1, 1] and scaled to the physical controls here. If one
     is not finite nothing is stepped and the flat index of the first such value is returned
     (else -1), for the caller to raise on. Takes buffers (:attr:`VehicleState.buffers`,
-    :class:`Cars`, flags, per-tyre rows), indexed by row, and plain tuples of constants: few
-    arguments keep a single car's call cheap, and no tuples of arrays keep numba's reference
-    counting out of the per-car loop.
+    :class:`Cars`, flags, per-tyre rows), indexed by row, the constants packed in one array
+    (``consts``, :data:`STEP_RECORDS`) and the route's table: few arguments keep a single car's
+    call cheap, and no tuples of arrays keep numba's reference counting out of the per-car
+    loop.
 
     Each car's whole step is one iteration that reads and writes only that car's columns (the
     route and the constants are shared and read only), and the kernel releases the GIL: threads
@@ -168,9 +195,13 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
     for k in range(actions.size):
         if not math.isfinite(actions.flat[k]):
             return k
-    ra = RouteArrays(*route)
-    c, tc = VehicleConsts(*vehicle), TyreConsts(*tyre)
-    rw = RewardConsts(*weights)
+    records = _unpack_step_records(consts)
+    st, c, tc, rw = records.step, records.vehicle, records.tyre, records.reward
+    mode, action_scale_0, action_scale_1 = st.mode, st.action_scale_0, st.action_scale_1
+    dt, n_substeps, control_period = st.dt, st.n_substeps, st.control_period
+    finish, time_limit = st.finish, st.time_limit
+    ra = RouteArrays(route_table, st.route_length, st.route_ds, st.route_closed,
+                     st.route_half_width)
     lag = load_transfer_gain(dt, c)
     # The substeps' scratch, one per call: threads must not share it.
     w_scr = np.empty((N_SCRATCH, N_WHEELS))
@@ -308,16 +339,25 @@ class CarBatch:
         self.hint = np.full(n, -1, dtype=np.int64)
         self.obs = np.zeros((n, ob.OBS_SIZE), dtype=np.float32)
         self.terms = np.zeros((n, len(REWARD_TERMS)))
-        self._vehicle_t = tuple(config.vehicle.consts())
-        self._tyre_t = tuple(config.tyre.consts())
         self._route_t = tuple(config.route.arrays)
-        self._weights_t = tuple(config.reward.consts())
-        self._mode = SLIP_MODE if config.action_mode is ActionMode.SLIP else TORQUE_MODE
-        if self._mode == SLIP_MODE:
-            self._action_scale = (config.slip_ratio_range, config.slip_angle_range)
+        mode = SLIP_MODE if config.action_mode is ActionMode.SLIP else TORQUE_MODE
+        if mode == SLIP_MODE:
+            scale = (config.slip_ratio_range, config.slip_angle_range)
         else:
-            self._action_scale = (1.0, config.vehicle.max_steer)
-        self._dt = config.control_period / config.n_substeps
+            scale = (1.0, config.vehicle.max_steer)
+        ra = config.route.arrays
+        step = StepConsts(
+            mode=mode, action_scale_0=float(scale[0]), action_scale_1=float(scale[1]),
+            dt=config.control_period / config.n_substeps, n_substeps=int(config.n_substeps),
+            control_period=float(config.control_period), finish=float(config.finish_distance),
+            time_limit=float(config.episode_time_limit), route_length=float(ra.length),
+            route_ds=float(ra.ds), route_closed=bool(ra.closed),
+            route_half_width=float(ra.half_width))
+        # The step's constants as STEP_RECORDS packs them (writable like every buffer: a
+        # read-only array is another type to numba, and a pickle would not keep the flag).
+        self._consts = STEP_RECORDS.pack(step=step, vehicle=config.vehicle.consts(),
+                                         tyre=config.tyre.consts(),
+                                         reward=config.reward.consts())
         self.threads = batch_threads(n, config.threads)
         self.time_limit = config.episode_time_limit
         self._make_views()
@@ -330,13 +370,9 @@ class CarBatch:
         the actions, packed once (a single car's step would spend a fifth of its time
         gathering them)."""
         self.cars = Cars(*self._cars)
-        cfg = self.config
         self._step_args = (
             *self.state.buffers, self.outputs.buffer, self._cars, self._flags, self._tyre_rows,
-            self.hint, self.obs, self.terms, self._mode, self._action_scale[0],
-            self._action_scale[1], self._vehicle_t, self._tyre_t, self._route_t,
-            self._weights_t, self._dt, cfg.n_substeps, cfg.control_period, cfg.finish_distance,
-            self.time_limit)
+            self.hint, self.obs, self.terms, self._consts, self._route_t[0])
         self.terminated, self.truncated, self.success = self._flags
         self.wear_rate = self._tyre_rows[_R_WEAR_RATE]
         self.tyre_life_km = self._tyre_rows[_R_LIFE]
