@@ -450,5 +450,10 @@ class CarBatch:
         else:
             bad = _step_threaded(self.n, self.threads, (a, *self._step_args))
         if bad >= 0:
-            raise ValueError(f"actions must be finite, got {float(a.flat[bad])!r} for car "
-                             f"{bad // 2}, action {bad % 2}")
+            raise bad_action_error(a, bad)
+
+
+def bad_action_error(actions: np.ndarray, bad: int) -> ValueError:
+    """The error for the non-finite action at flat index ``bad`` of ``actions`` (n, 2)."""
+    return ValueError(f"actions must be finite, got {float(actions.flat[bad])!r} for car "
+                      f"{bad // 2}, action {bad % 2}")

@@ -110,8 +110,8 @@ from gymnasium.error import ResetNeeded
 
 from . import observation as ob
 from .config import EnvConfig, make_config
-from .core import MM3_PER_M3, OBS_CLIP, CarBatch
-from .info import single_info
+from .core import MM3_PER_M3, OBS_CLIP, CarBatch, bad_action_error
+from .info import INFO_BLOCK_SIZE, info_from_block, single_info, single_step_kernel
 
 #: Positions of the car's recent path drawn behind it (30 s at the default control period).
 TRAIL_LENGTH = 300
@@ -153,6 +153,8 @@ class TyreWearEnv(gym.Env):
         self.observation_space = observation_space()
         self.action_space = action_space()
         self._batch = CarBatch(1, self.config)
+        #: Where the compiled step writes the car's info block (:data:`.info.INFO_BLOCK`).
+        self._info_block = np.zeros(INFO_BLOCK_SIZE)
         self._episode_over: bool | None = None  # None: never reset
         self._renderer = None
         self._trail: deque[tuple[float, float]] = deque(maxlen=TRAIL_LENGTH)
@@ -194,13 +196,16 @@ class TyreWearEnv(gym.Env):
         if a.shape != (2,):
             raise ValueError(f"action of shape {a.shape}: expected (2,), (pedal, steering)")
         b = self._batch
-        b.step(a.reshape(1, 2))
-        terminated, truncated = bool(b.terminated[0]), bool(b.truncated[0])
+        # The batch's step and this car's info block in one compiled call (CarBatch.step and
+        # single_info would cost a third of the step more).
+        bad = single_step_kernel(a, *b._step_args, self._info_block)
+        if bad >= 0:
+            raise bad_action_error(a.reshape(1, 2), bad)
+        reward, terminated, truncated, info = info_from_block(self._info_block)
         self._episode_over = terminated or truncated
         if self.render_mode == "human":
             self.render()
-        # b.cars.reward, not b.reward: the batch's __getattr__ fallback costs a microsecond.
-        return b.obs[0].copy(), float(b.cars.reward[0]), terminated, truncated, single_info(b)
+        return b.obs[0].copy(), reward, terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
