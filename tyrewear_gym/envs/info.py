@@ -53,7 +53,7 @@ OUTCOME_KEYS: tuple[str, ...] = ("is_success", "reward", "terminated", "truncate
 #: A car's info block: every name above, per-tyre ones N_WHEELS wide.
 INFO_BLOCK: tuple[str, ...] = (
     *(f"{k}[{w}]" for k in PER_TYRE_KEYS for w in range(N_WHEELS)), *PER_CAR_KEYS,
-    *REWARD_TERMS, *OUTCOME_KEYS)
+    *(f"reward_terms.{t}" for t in REWARD_TERMS), *OUTCOME_KEYS)
 INFO_BLOCK_SIZE: int = len(INFO_BLOCK)
 
 
@@ -67,7 +67,7 @@ def _tyre(key: str) -> int:
  _B_WEAR_RATE, _B_LIFE, _B_LIFE_NOW) = (_tyre(k) for k in PER_TYRE_KEYS)
 (_B_DISTANCE, _B_SPEED, _B_TIME, _B_OFFSET, _B_GRADE, _B_ENERGY,
  _B_AIR) = (INFO_BLOCK.index(k) for k in PER_CAR_KEYS)
-_B_TERMS = INFO_BLOCK.index(REWARD_TERMS[0])
+_B_TERMS = INFO_BLOCK.index(f"reward_terms.{REWARD_TERMS[0]}")
 _B_SUCCESS, _B_REWARD, _B_TERMINATED, _B_TRUNCATED = (INFO_BLOCK.index(k) for k in OUTCOME_KEYS)
 #: Slices of the per-tyre entries in the block, in :data:`PER_TYRE_KEYS`' order.
 (_S_TEMPERATURE, _S_CARCASS, _S_PRESSURE, _S_KAPPA, _S_ALPHA, _S_FX, _S_FY, _S_FZ, _S_WEAR,
