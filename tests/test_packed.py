@@ -1,4 +1,4 @@
-"""PackedRecords: named tuples into one float64 array and back, inside compiled code, bit for bit."""
+"""PackedRecords: named tuples into one float64 array and back in compiled code, bit for bit."""
 
 from __future__ import annotations
 
