@@ -1,6 +1,6 @@
 """Where the batched environment's time goes: the vehicle's substeps against everything else.
 
-    python benchmarks/step_breakdown.py [--cars N] [--route NAME] [--repeats K]
+    python benchmarks/step_breakdown.py [--cars N] [--route NAME] [--repeats K] [--single-steps M]
 
 Drives ``N`` cars (default 4096) for a few steps under uniformly random actions, as
 ``env_throughput.py`` does, and keeps that state. From it, each measurement runs the same
@@ -12,6 +12,12 @@ actions again, on a fresh copy, the best of ``K`` runs:
 * the rest of the environment's step: the whole step less the vehicle's.
 
 Each is printed in microseconds per car-step and as a share of the whole step (the baseline).
+
+Then the single env's step (``gymnasium.make("TyreWear-v0")``, ``M`` steps of uniformly random
+actions, resets included, the best of ``K``) against its parts: the compiled call (the car's
+step and its info block, :func:`~tyrewear_gym.envs.info.single_step_kernel`), of which the call's
+dispatch alone (no car stepped), the info dict made of the block, and the rest (Python: the
+action's conversion and checks, the observation's copy, Gymnasium's wrappers).
 """
 
 from __future__ import annotations
@@ -26,10 +32,12 @@ from functools import partial
 # One core: the vehicle alone runs on one, so the environment's step does too (threads=1).
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
-from tyrewear_gym.envs import TyreWearVectorEnv  # noqa: E402
-from tyrewear_gym.envs.core import CarBatch  # noqa: E402
+import tyrewear_gym  # noqa: E402, F401  (registers TyreWear-v0)
+from tyrewear_gym.envs import TyreWearVectorEnv, info  # noqa: E402
+from tyrewear_gym.envs.core import CarBatch, env_step_kernel  # noqa: E402
 from tyrewear_gym.vehicle import step_cars  # noqa: E402
 
 #: Steps driven before the state is kept, and steps of each timed run.
@@ -81,14 +89,80 @@ class _Runs:
         return min(times)
 
 
+def _best_us(run: Callable[[], None], steps: int, repeats: int) -> float:
+    """Fewest microseconds per step of ``repeats`` runs of ``run`` (``steps`` steps each)."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - start)
+    return min(times) * 1e6 / steps
+
+
+def single_env_rows(route: str, steps: int, repeats: int, seed: int = 0) -> list:
+    """(part, microseconds per step) of the single env's step, the whole step first."""
+    env = gym.make("TyreWear-v0", route=route)
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(steps)]
+
+    def whole() -> None:
+        env.reset(seed=seed)
+        for a in actions:
+            _, _, terminated, truncated, _ = env.step(a)
+            if terminated or truncated:
+                env.reset()
+
+    whole()  # warm-up: compiled code loaded
+    t_whole = _best_us(whole, steps, repeats)
+    # The parts, replaying the same actions from the same start on the env itself (resets
+    # included in the compiled call's row, as in the whole step's).
+    core_env = env.unwrapped
+    b, block = core_env.batch, core_env._info_block
+    args = b._step_args
+    rows64 = [np.asarray(a, dtype=np.float64) for a in actions]
+    rows2d = [a.reshape(1, 2) for a in rows64]
+
+    def call() -> None:
+        core_env.reset(seed=seed)
+        for a in rows64:
+            info.single_step_kernel(a, *args, block)
+            if b.terminated[0] or b.truncated[0]:
+                core_env.reset()
+
+    def dispatch() -> None:
+        for a in rows2d:
+            env_step_kernel(0, 0, a, *args)
+
+    def info_dict() -> None:
+        for _ in rows64:
+            info.info_from_block(block)
+
+    call()
+    dispatch()
+    core_env.reset(seed=seed)
+    t_call = _best_us(call, steps, repeats)
+    t_info = _best_us(info_dict, steps, repeats)
+    return [
+        ("single env step (gymnasium.make)", t_whole),
+        ("  compiled call: step and info block", t_call),
+        ("    of which the call's dispatch (no car)", _best_us(dispatch, steps, repeats)),
+        ("  info dict from the block", t_info),
+        ("  the rest: Python, obs copy, wrappers", t_whole - t_call - t_info),
+    ]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cars", type=int, default=4096, help="cars in the batch")
     parser.add_argument("--route", default="country", help="route of the cars")
     parser.add_argument("--repeats", type=int, default=5, help="timed runs; the best counts")
+    parser.add_argument("--single-steps", type=int, default=20_000,
+                        help="steps of each single-env run (0: no single-env table)")
     args = parser.parse_args()
-    if args.cars < 1 or args.repeats < 1:
-        parser.error(f"--cars {args.cars} and --repeats {args.repeats}: expected >= 1")
+    if args.cars < 1 or args.repeats < 1 or args.single_steps < 0:
+        parser.error(f"--cars {args.cars}, --repeats {args.repeats} and --single-steps "
+                     f"{args.single_steps}: expected >= 1, >= 1 and >= 0")
 
     runs = _Runs(args.cars, args.route)
     substeps = runs.kept.config.n_substeps
@@ -106,6 +180,13 @@ def main() -> None:
     print(f"{'part':<44} {'us per car-step':>16} {'share of the step':>18}")
     for name, t in rows:
         print(f"{name:<44} {t:>16.2f} {t / whole:>18.2f}")
+    if args.single_steps:
+        single = single_env_rows(args.route, args.single_steps, args.repeats)
+        print(f"\nsingle env on {args.route}, random actions, {args.single_steps} steps, "
+              f"best of {args.repeats}")
+        print(f"{'part':<44} {'us per step':>16} {'share of the step':>18}")
+        for name, t in single:
+            print(f"{name:<44} {t:>16.2f} {t / single[0][1]:>18.2f}")
 
 
 if __name__ == "__main__":
