@@ -1,9 +1,10 @@
 """Steps per second of the environments, against CartPole-v1 in the same process.
 
-    python benchmarks/env_throughput.py [--steps N] [--route NAME] [--repeats K]
+    python benchmarks/env_throughput.py [--steps N] [--route NAME] [--repeats K] [--single-only]
 
 Prints, for random actions on the default route: ``TyreWearEnv`` through ``gymnasium.make``
-(the way users make it, with Gymnasium's checker and order wrappers), Gymnasium's
+(the way users make it, with Gymnasium's checker and order wrappers; timed in turn with
+CartPole, run for run, so that both see the machine's load alike), Gymnasium's
 ``SyncVectorEnv`` of :data:`SYNC_ENVS` such envs each wrapped in ``RecordEpisodeStatistics``
 (env-steps per second: the cost of the single step and of merging its ``info``),
 ``TyreWearVectorEnv`` at 1, 64, 1024 and 4096 cars on one thread (car-steps per second), at
@@ -43,10 +44,10 @@ VECTOR_CAR_STEPS = 200_000
 MORE_SUBSTEPS = 10
 
 
-def single_env_rate(env_id: str, steps: int, repeats: int, seed: int = 0,
-                    **kwargs: object) -> float:
-    """Steps per second of one environment under uniformly random actions (resets included),
-    the best of ``repeats`` runs of ``steps`` steps."""
+def _single_env_run(env_id: str, steps: int, seed: int = 0,
+                    **kwargs: object) -> tuple[Callable[[], float], gym.Env]:
+    """A timed run of ``steps`` uniformly random actions (resets included) of a fresh
+    ``gymnasium.make(env_id)``, warmed up; each call returns its steps per second."""
     env = gym.make(env_id, **kwargs)
     env.reset(seed=seed)
     env.action_space.seed(seed)
@@ -59,9 +60,33 @@ def single_env_rate(env_id: str, steps: int, repeats: int, seed: int = 0,
                 env.reset()
 
     run(actions[:100])  # warm-up: compiled code loaded, caches hot
-    rate = max(steps / _timed(run, actions) for _ in range(repeats))
+    return (lambda: steps / _timed(run, actions)), env
+
+
+def single_env_rate(env_id: str, steps: int, repeats: int, seed: int = 0,
+                    **kwargs: object) -> float:
+    """Steps per second of one environment under uniformly random actions (resets included),
+    the best of ``repeats`` runs of ``steps`` steps."""
+    timed, env = _single_env_run(env_id, steps, seed, **kwargs)
+    rate = max(timed() for _ in range(repeats))
     env.close()
     return rate
+
+
+def paired_single_rates(route: str, steps: int, repeats: int) -> tuple[float, float]:
+    """Steps per second of CartPole-v1 and of TyreWearEnv on ``route``, their runs taken in
+    turn (CartPole, TyreWearEnv, CartPole, ...), the best of ``repeats`` each: on a machine
+    whose other load comes and goes, both rates then see the same moments, so that their
+    ratio measures the environments rather than when each was timed."""
+    cart, cart_env = _single_env_run("CartPole-v1", steps)
+    tyre, tyre_env = _single_env_run("TyreWear-v0", steps, route=route)
+    best_cart = best_tyre = 0.0
+    for _ in range(repeats):
+        best_cart = max(best_cart, cart())
+        best_tyre = max(best_tyre, tyre())
+    cart_env.close()
+    tyre_env.close()
+    return best_cart, best_tyre
 
 
 def sync_vector_rate(route: str, steps: int, repeats: int, seed: int = 0) -> float:
@@ -120,6 +145,12 @@ def _timed(run: Callable[[object], None], batch: object) -> float:
     return time.perf_counter() - start
 
 
+def _print_rows(rows: list[tuple[str, float, str]], cartpole: float) -> None:
+    print(f"{'environment':<30} {'rate':>12}  {'unit':<12} {'ratio to CartPole':>18}")
+    for name, rate, unit in rows:
+        print(f"{name:<30} {rate:>12,.0f}  {unit:<12} {rate / cartpole:>18.3f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20_000, help="steps per single-env run")
@@ -127,16 +158,19 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3,
                         help="timed runs of each measurement; the best is reported (as timeit "
                              "does: slower runs measure the machine's other work)")
+    parser.add_argument("--single-only", action="store_true",
+                        help="only the single env's row against CartPole (a quick check)")
     args = parser.parse_args()
     if args.steps < 1 or args.repeats < 1:
         parser.error(f"--steps {args.steps} and --repeats {args.repeats}: expected >= 1")
     repeats = args.repeats
 
-    cartpole = single_env_rate("CartPole-v1", args.steps, repeats)
+    cartpole, single = paired_single_rates(args.route, args.steps, repeats)
     rows = [("CartPole-v1 (baseline)", cartpole, "steps/s")]
-    rows.append((f"TyreWearEnv ({args.route})",
-                 single_env_rate("TyreWear-v0", args.steps, repeats, route=args.route),
-                 "steps/s"))
+    rows.append((f"TyreWearEnv ({args.route})", single, "steps/s"))
+    if args.single_only:
+        _print_rows(rows, cartpole)
+        return
     rows.append((f"SyncVectorEnv x {SYNC_ENVS} (wrapped)",
                  sync_vector_rate(args.route, args.steps, repeats), "env-steps/s"))
     memory = {}
@@ -155,9 +189,7 @@ def main() -> None:
     rows.append((f"  x {n}, n_substeps={MORE_SUBSTEPS}", more_rate, "car-steps/s"))
     thesis_rate = vector_env_rate(n, args.route, repeats, tyre=TyreParams.thesis())[0]
     rows.append((f"  x {n}, TyreParams.thesis()", thesis_rate, "car-steps/s"))
-    print(f"{'environment':<30} {'rate':>12}  {'unit':<12} {'ratio to CartPole':>18}")
-    for name, rate, unit in rows:
-        print(f"{name:<30} {rate:>12,.0f}  {unit:<12} {rate / cartpole:>18.3f}")
+    _print_rows(rows, cartpole)
     print(f"memory per car (batched state, 4096 cars): {memory[VECTOR_SIZES[-1]] / 1024:.2f} KiB")
     print(f"cost of the default tyre's physics over the thesis' at {n} cars: "
           f"{thesis_rate / default_rate - 1:+.1%} per car-step")
