@@ -17,7 +17,7 @@ import yaml
 
 from tyrewear_gym.road import list_routes
 
-from .config import ALGORITHMS, ConfigError, TrainConfig, parse_key_values
+from .config import ALGORITHMS, ConfigError, TrainConfig, merged, parse_key_values
 
 #: train.py's flags that --resume may repeat only with the run's own value: (flag, field).
 _RUN_FLAGS = (("--algo", "algo"), ("--route", "route"), ("--n-envs", "n_envs"),
@@ -30,15 +30,6 @@ _RUN_FLAGS = (("--algo", "algo"), ("--route", "route"), ("--n-envs", "n_envs"),
 def _fail(parser: argparse.ArgumentParser, message: object) -> None:
     """Exit with status 2 and one line in argparse's style (no usage, no traceback)."""
     parser.exit(2, f"{parser.prog}: error: {' '.join(str(message).split())}\n")
-
-
-def _merged(base: dict, changes: dict) -> dict:
-    """``base`` with ``changes`` applied key by key (nested mappings merge)."""
-    out = dict(base)
-    for key, value in changes.items():
-        out[key] = (_merged(out[key], value) if isinstance(value, dict)
-                    and isinstance(out.get(key), dict) else value)
-    return out
 
 
 def resume_conflicts(args: argparse.Namespace) -> list[str]:
@@ -63,12 +54,12 @@ def resume_conflicts(args: argparse.Namespace) -> list[str]:
             conflicts.append(f"{flag} {given} differs from the run's {name}={run_value!r}")
     if args.env_kwargs:
         given = parse_key_values(args.env_kwargs)
-        if _merged(cfg.env_kwargs, given) != cfg.env_kwargs:
+        if merged(cfg.env_kwargs, given) != cfg.env_kwargs:
             conflicts.append(f"--env-kwargs {' '.join(args.env_kwargs)} differs from the "
                              f"run's env_kwargs={cfg.env_kwargs!r}")
     if args.hyperparams:
         given = parse_key_values(args.hyperparams, "--hyperparams")
-        if _merged(hp_entry, given) != hp_entry:
+        if merged(hp_entry, given) != hp_entry:
             conflicts.append(f"--hyperparams {' '.join(args.hyperparams)} differs from the "
                              "run's hyperparameters")
     return conflicts

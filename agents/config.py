@@ -47,11 +47,10 @@ _ACTIVATION_NAMES = {cls.__name__: name for name, cls in ACTIVATIONS.items()}
 _NN_PREFIXES = ("nn", "th.nn", "torch.nn")
 #: Keys of a hyperparameter entry that are not arguments of the algorithm.
 _ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "policy_kwargs", "env_wrapper",
-             "noise_type", "noise_std", "callback")
+             "noise_type", "noise_std", "callback", "env_kwargs")
 #: Keys rl-baselines3-zoo reads that train.py does not: refused by name rather than ignored, so
 #: a file never means one thing to the zoo and another here.
-ZOO_ONLY_KEYS = ("frame_stack", "vec_env_wrapper", "monitor_kwargs", "env_kwargs",
-                 "replay_buffer_class")
+ZOO_ONLY_KEYS = ("frame_stack", "vec_env_wrapper", "monitor_kwargs", "replay_buffer_class")
 #: Callbacks a hyperparameter file's ``callback`` may name; training adds them all anyway, the
 #: key is there so that rl-baselines3-zoo logs the same ``tyre/*`` metrics.
 KNOWN_CALLBACKS = ("agents.training.TyreMetricsCallback",)
@@ -190,6 +189,8 @@ class Hyperparams:
     noise_type, noise_std: action noise of off-policy algorithms ("normal" or
         "ornstein-uhlenbeck", std in action units), None for none.
     callbacks: names from :data:`KNOWN_CALLBACKS` (the zoo's ``callback`` key).
+    env_kwargs: ``TyreWear-v0`` keyword arguments of the training and evaluation envs, as the
+        zoo applies them (a run's ``--env-kwargs`` override them key by key).
     algo_kwargs: the remaining keys, passed to the algorithm's constructor.
     """
 
@@ -202,6 +203,7 @@ class Hyperparams:
     noise_type: str | None = None
     noise_std: float = 0.0
     callbacks: tuple[str, ...] = ()
+    env_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
     algo_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def to_yaml_dict(self) -> dict[str, Any]:
@@ -218,6 +220,8 @@ class Hyperparams:
             out["noise_type"], out["noise_std"] = self.noise_type, self.noise_std
         if self.callbacks:
             out["callback"] = list(self.callbacks)
+        if self.env_kwargs:
+            out["env_kwargs"] = self.env_kwargs
         out.update(self.algo_kwargs)
         return out
 
@@ -313,11 +317,21 @@ def parse_hyperparams(algo: str, entry: Mapping[str, Any], source: str = "<hyper
     noise_std = entry.get("noise_std", 0.0)
     if not isinstance(noise_std, (int, float)) or noise_std < 0:
         raise ConfigError(f"{source}: noise_std={noise_std!r}: expected a number >= 0")
+    env_kwargs = entry.get("env_kwargs") or {}
+    if isinstance(env_kwargs, str):
+        env_kwargs = parse_zoo_literal(env_kwargs, f"{source}: env_kwargs")
+    if not isinstance(env_kwargs, Mapping) or "route" in env_kwargs:
+        raise ConfigError(f"{source}: env_kwargs={env_kwargs!r}: expected a mapping of "
+                          "TyreWear-v0 arguments (the route is the run's, --route)")
+    try:  # the environment's own validation, before any training
+        make_config(**env_kwargs)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{source}: env_kwargs: {exc}") from None
     return Hyperparams(n_envs=entry["n_envs"], n_timesteps=entry["n_timesteps"],
                        policy=str(entry.get("policy", "MlpPolicy")), normalize=norm,
                        policy_kwargs=policy_kwargs, residual=residual, noise_type=noise_type,
                        noise_std=float(noise_std), callbacks=tuple(callbacks),
-                       algo_kwargs=algo_kwargs)
+                       env_kwargs=dict(env_kwargs), algo_kwargs=algo_kwargs)
 
 
 def _residual(wrappers: Any, source: str) -> ResidualConfig | None:
@@ -487,6 +501,21 @@ class TrainConfig:
         if unknown:
             raise ConfigError(f"{source}: unknown key(s) {sorted(unknown)}; known: {sorted(known)}")
         return cls(**data)
+
+
+def merged(base: Mapping[str, Any], changes: Mapping[str, Any]) -> dict[str, Any]:
+    """``base`` with ``changes`` applied key by key (nested mappings merge)."""
+    out = dict(base)
+    for key, value in changes.items():
+        out[key] = (merged(out[key], value) if isinstance(value, Mapping)
+                    and isinstance(out.get(key), Mapping) else value)
+    return out
+
+
+def run_env_kwargs(cfg: TrainConfig, hp: Hyperparams) -> dict[str, Any]:
+    """The env arguments a run trains with: the hyperparameter file's ``env_kwargs`` under the
+    run's own (``--env-kwargs``), merged key by key."""
+    return merged(hp.env_kwargs, cfg.env_kwargs)
 
 
 def parse_key_values(pairs: Sequence[str], what: str = "--env-kwargs") -> dict[str, Any]:

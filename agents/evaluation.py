@@ -25,7 +25,7 @@ import yaml
 import tyrewear_gym
 from tyrewear_gym.checks import number
 from tyrewear_gym.drivers import CruiseController, EcoController, ProfileController, RandomAgent
-from tyrewear_gym.envs import LAYOUT, OBS_SIZE, make_config
+from tyrewear_gym.envs import EPISODE_WEAR_RATE_MIN_DISTANCE, LAYOUT, OBS_SIZE, make_config
 from tyrewear_gym.physics import projected_life, tread_depth
 from tyrewear_gym.physics.constants import M_PER_KM, MM3_PER_M3
 from tyrewear_gym.road import Route, random_route
@@ -240,11 +240,14 @@ class Episode:
 
     @property
     def km(self) -> float:
-        return max(float(self.distance[-1]), 1e-9) / M_PER_KM
+        """The distance driven, km, at least the env's floor for a wear rate (a car that
+        stalled at the start has worn a little over no distance: its rate must stay finite and
+        mean something, as the observation's ``episode_wear_rate`` does)."""
+        return max(float(self.distance[-1]), EPISODE_WEAR_RATE_MIN_DISTANCE) / M_PER_KM
 
     @property
     def wear_per_km(self) -> np.ndarray:
-        """mm^3 per km of each tyre (4)."""
+        """mm^3 per km of each tyre (4), over at least 100 m."""
         return self.wear_mm3[-1] / self.km
 
     @property

@@ -128,7 +128,7 @@ class Conditions:
                    air_temperature_K=float(batch.cars.t_air[0]),
                    tyre_temperature_K=float(batch.state.temperature[0, 0]),
                    road_factor=float(batch.cars.road_factor[0]),
-                   initial_speed_mps=float(cfg.initial_speed),
+                   initial_speed_mps=float(batch.state.vx[0]),
                    finish_distance_m=float(cfg.finish_distance),
                    stepping=(cfg.control_period, cfg.n_substeps, cfg.episode_time_limit,
                              str(cfg.action_mode.value), cfg.laps))

@@ -50,6 +50,7 @@ from .config import (
     TrainConfig,
     algo_arguments,
     parse_hyperparams,
+    run_env_kwargs,
 )
 from .vec_env import make_vec_env
 from .wrappers import ResidualVecEnv
@@ -81,7 +82,7 @@ class RunResult:
 def make_env(cfg: TrainConfig, hp: Hyperparams, n_envs: int, seed: int,
              route: str | None = None, training: bool = True) -> VecEnv:
     """The VecEnv an algorithm sees: cars, residual control (if any), then VecNormalize."""
-    env_kwargs = {**cfg.env_kwargs, "route": route or cfg.route}
+    env_kwargs = {**run_env_kwargs(cfg, hp), "route": route or cfg.route}
     venv = make_vec_env(n_envs, env_kwargs, kind=cfg.vec_env, seed=seed)
     if hp.residual is not None:
         venv = ResidualVecEnv(venv, hp.residual)
@@ -161,8 +162,8 @@ def versions() -> dict[str, str]:
             "numpy": np.__version__}
 
 
-def _resolved_env(cfg: TrainConfig) -> dict[str, Any]:
-    env = make_config(route=cfg.route, **cfg.env_kwargs)
+def _resolved_env(cfg: TrainConfig, hp: Hyperparams) -> dict[str, Any]:
+    env = make_config(route=cfg.route, **run_env_kwargs(cfg, hp))
     return {"reward": dataclasses.asdict(env.reward),
             "randomisation": dataclasses.asdict(env.randomisation),
             "episode_time_limit_s": env.episode_time_limit,
@@ -178,7 +179,7 @@ def write_run_config(run_dir: Path, cfg: TrainConfig, hp: Hyperparams,
         "hyperparams": hp.to_yaml_dict(),
         "env_id": tyrewear_gym.ENV_ID,
         # The defaults the env kwargs left alone may change between versions: record them.
-        "resolved_env": _resolved_env(cfg),
+        "resolved_env": _resolved_env(cfg, hp),
         "observation": {"size": OBS_SIZE, "names": LAYOUT.names},
         "command": argv if argv is not None else sys.argv,
         "versions": versions(),

@@ -1,103 +1,236 @@
-"""The agents' benchmark: train PPO and SAC with train.py's defaults, then race the controllers.
+"""The agents' benchmark: train with train.py's defaults over seeds, measure against the optimum.
 
-    python benchmarks/agents.py [--out runs/benchmark] [--episodes 10] [--seed 1000] [--force]
+    python benchmarks/agents.py [--algos ppo sac ppo_plain] [--seeds 0 1 2] [--episodes 20]
+                                [--route random] [--out runs/benchmark] [--skip-training]
 
-Trains each algorithm on the default route (country) with the defaults of ``train.py``
-(hyperparameters from ``agents/hyperparams``; the whole budget fits 30 minutes on 2 cores),
-then evaluates the trained agents (each run's final and best model) with CruiseController and
-EcoController on held-out seeds with evaluate.py's code, prints the Markdown table and checks:
+Trains each algorithm once per seed with the defaults of ``train.py`` (``ppo`` and ``sac``:
+agents/hyperparams/<algo>.yml, a policy correcting CruiseController; ``ppo_plain``:
+``train.py --no-residual``, SB3's PPO defaults with no controller inside the policy), timing
+each run, then drives every trained final model and CruiseController and EcoController on the
+same held-out episodes with evaluate.py's code: by default on random routes no training saw
+(``--route random``: episode ``k`` on ``random_route(eval_seed + k)``), each with the default
+env's randomised payload and air. Every episode's gap to the optimum is measured against the
+optimum as driven in the env at the agent's own trip time (:mod:`agents.optimum`).
 
-* every trained agent finishes the route in >= 90 % of the episodes;
-* at least one trained agent wears its tyres less per km than CruiseController at an equal or
-  higher mean speed.
+It prints, per algorithm, the mean over seeds and a 95 % interval (Student's t over the seeds'
+means) of the return, the success rate, the trip time, the wear per km, the gap to the optimum
+and the training wall time, then these checks, fixed before any result was seen:
 
-Evaluation randomises payload (0-300 kg) and air temperature (285-305 K) per seed, so the
-held-out seeds are other cars than the training's (which drove the default, fixed car).
-Exit status 0 when both checks pass, 1 otherwise.
+* every seed of every algorithm finishes >= 95 % of the episodes;
+* every seed beats CruiseController on the env's return (mean over the same episodes);
+* every seed's mean gap to the optimum is <= 10 % (the goal is 5 %); a seed none of whose
+  episodes has a gap (every trip faster than the fastest optimum ProfileController drives)
+  fails it, as unmeasured;
+* training takes at most 5 min for PPO and 15 min for SAC (``ppo_plain``: 15 min).
+
+Exit status 0 when every check passes, 1 otherwise. The tables also go to
+``<out>/benchmark.md``; the README's agents table is that file's.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
+import statistics
 import sys
 import time
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run from a checkout
 
 from agents.config import TrainConfig  # noqa: E402
 from agents.evaluation import (  # noqa: E402
+    RANDOM_ROUTE,
+    Episode,
     evaluate_agents,
     load_trained_agent,
     make_agent,
-    markdown_table,
-    write_outputs,
 )
-from agents.training import BEST_MODEL_FILE, MODEL_FILE, train  # noqa: E402
+from agents.optimum import FrontSettings, OptimumFronts  # noqa: E402
+from agents.training import MODEL_FILE, train  # noqa: E402
 
-ALGOS = ("ppo", "sac")
-#: Success rate every trained agent must reach.
-MIN_SUCCESS = 0.9
-#: Held-out evaluation: other cars and weather than the training's fixed defaults.
-EVAL_ENV_KWARGS = {"air_temperature": (285.0, 305.0), "randomisation": {"payload": (0.0, 300.0)}}
+#: Benchmark names: train.py's algorithm and whether its policy drives alone (--no-residual).
+RUNS: dict[str, tuple[str, bool]] = {"ppo": ("ppo", True), "sac": ("sac", True),
+                                     "td3": ("td3", True), "a2c": ("a2c", True),
+                                     "ppo_plain": ("ppo", False)}
+DEFAULT_RUNS = ("ppo", "sac", "ppo_plain")
+#: Fraction of held-out episodes every seed must finish.
+MIN_SUCCESS = 0.95
+#: Largest mean gap to the optimum a seed may have, %, and the goal.
+MAX_GAP_PERCENT, GOAL_GAP_PERCENT = 10.0, 5.0
+#: Training budgets on 2 cores, s.
+MAX_TRAIN_S = {"ppo": 5 * 60.0, "sac": 15 * 60.0, "ppo_plain": 15 * 60.0}
+#: Two-sided 95 % quantiles of Student's t by degrees of freedom (NIST/SEMATECH e-Handbook of
+#: Statistical Methods, table 1.4.2.3.2); beyond 30 the normal's 1.96 is within 2 %.
+T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306,
+       9: 2.262, 10: 2.228, 15: 2.131, 20: 2.086, 30: 2.042}
+TIMINGS_FILE = "train_seconds.json"
 
 
-def main() -> int:
+def t95(dof: int) -> float:
+    """The two-sided 95 % quantile of Student's t with ``dof`` degrees of freedom (the next
+    tabulated smaller dof, which errs wide)."""
+    return T95[max(k for k in T95 if k <= dof)] if dof <= 30 else 1.96
+
+
+def interval(values: Sequence[float]) -> tuple[float, float]:
+    """Mean and half-width of the 95 % interval of the mean (0 for one value), NaNs dropped."""
+    xs = [v for v in values if math.isfinite(v)]
+    if not xs:
+        return math.nan, math.nan
+    if len(xs) == 1:
+        return xs[0], 0.0
+    return statistics.fmean(xs), t95(len(xs) - 1) * statistics.stdev(xs) / math.sqrt(len(xs))
+
+
+def seed_summary(episodes: Sequence[Episode]) -> dict[str, float]:
+    """One agent's means over its episodes (trip time, wear and gap over finished ones)."""
+    done = [e for e in episodes if e.success]
+    gaps = [e.wear_gap_to_optimum for e in done if math.isfinite(e.wear_gap_to_optimum)]
+    return {
+        "return": statistics.fmean(e.ret for e in episodes),
+        "success": len(done) / len(episodes),
+        "trip_time": statistics.fmean(e.time for e in done) if done else math.nan,
+        "wear_per_km": (statistics.fmean(float(e.wear_per_km.sum()) for e in done)
+                        if done else math.nan),
+        "gap": statistics.fmean(gaps) if gaps else math.nan,
+        "gap_measured": len(gaps) / len(episodes),
+    }
+
+
+def _cell(mean: float, half: float, digits: int) -> str:
+    if not math.isfinite(mean):
+        return "-"
+    return f"{mean:.{digits}f} +- {half:.{digits}f}" if half else f"{mean:.{digits}f}"
+
+
+COLUMNS = (("return", "return", 1), ("success", "finished", 2), ("trip_time", "trip time [s]", 1),
+           ("wear_per_km", "wear [mm^3/km]", 1), ("gap", "gap to optimum [%]", 1),
+           ("gap_measured", "episodes with a gap", 2), ("train_s", "training [min]", 1))
+
+
+def table(rows: Mapping[str, Sequence[Mapping[str, float]]]) -> str:
+    """Markdown: one row per agent, each cell the mean over seeds +- its 95 % interval."""
+    head = "| agent | seeds | " + " | ".join(title for _, title, _ in COLUMNS) + " |"
+    out = [head, "|" + "---|" * (len(COLUMNS) + 2)]
+    for name, seeds in rows.items():
+        cells = []
+        for key, _, digits in COLUMNS:
+            values = [s[key] / (60.0 if key == "train_s" else 1.0) for s in seeds if key in s]
+            cells.append(_cell(*interval(values), digits) if values else "-")
+        out.append(f"| {name} | {len(seeds)} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def checks(rows: Mapping[str, Sequence[Mapping[str, float]]], trained: Sequence[str]
+           ) -> list[tuple[bool, str]]:
+    """The benchmark's pass/fail lines (see the module docstring)."""
+    cruise = rows["cruise"][0]
+    out = []
+    for name in trained:
+        seeds = rows[name]
+        success = [s["success"] for s in seeds]
+        out.append((all(v >= MIN_SUCCESS for v in success),
+                    f"{name}: every seed finishes >= {MIN_SUCCESS:.0%}: "
+                    + ", ".join(f"{v:.0%}" for v in success)))
+        returns = [s["return"] for s in seeds]
+        out.append((all(r > cruise["return"] for r in returns),
+                    f"{name}: every seed's return beats cruise's {cruise['return']:.1f}: "
+                    + ", ".join(f"{r:.1f}" for r in returns)))
+        gaps = [s["gap"] for s in seeds]
+        out.append((all(math.isfinite(g) and g <= MAX_GAP_PERCENT for g in gaps),
+                    f"{name}: every seed within {MAX_GAP_PERCENT:.0f} % of the optimum's wear "
+                    f"(goal {GOAL_GAP_PERCENT:.0f} %): "
+                    + ", ".join("unmeasured" if not math.isfinite(g) else f"{g:+.1f} %"
+                                for g in gaps)))
+        limit = MAX_TRAIN_S.get(name)
+        times = [s["train_s"] for s in seeds if "train_s" in s]
+        if limit is not None and times:
+            out.append((max(times) <= limit, f"{name}: trains in <= {limit / 60:.0f} min: "
+                        + ", ".join(f"{t / 60:.1f} min" for t in times)))
+    return out
+
+
+def train_runs(names: Sequence[str], seeds: Sequence[int], out: Path, force: bool,
+               skip: bool) -> dict[tuple[str, int], float]:
+    """Train (or, with ``skip``, find) every run; their wall times, s, from this call or the
+    run's own record."""
+    timings: dict[tuple[str, int], float] = {}
+    for name in names:
+        algo, residual = RUNS[name]
+        for seed in seeds:
+            run = out / f"{name}_seed{seed}"
+            record = run / TIMINGS_FILE
+            # A run this script finished before (its model and time kept) is not retrained
+            # unless --force: an interrupted benchmark resumes where it stopped.
+            done = record.is_file() and (run / MODEL_FILE).is_file()
+            if not skip and (force or not done):
+                start = time.perf_counter()
+                train(TrainConfig(algo=algo, seed=seed, out=str(run), residual=residual,
+                                  progress_bar=False), force=True, argv=sys.argv)
+                seconds = time.perf_counter() - start
+                record.write_text(json.dumps({"train_s": seconds}))
+                print(f"trained {name} seed {seed} in {seconds / 60:.1f} min", flush=True)
+            if record.is_file():
+                timings[(name, seed)] = float(json.loads(record.read_text())["train_s"])
+    return timings
+
+
+def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", type=Path, default=Path("runs/benchmark"))
-    p.add_argument("--algos", nargs="+", default=list(ALGOS), choices=["ppo", "sac", "td3",
-                                                                         "a2c"])
-    p.add_argument("--episodes", type=int, default=10)
-    p.add_argument("--seed", type=int, default=1000, help="first held-out evaluation seed")
-    p.add_argument("--force", action="store_true", help="retrain over existing runs")
+    p.add_argument("--algos", nargs="+", default=list(DEFAULT_RUNS), choices=list(RUNS))
+    p.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
+    p.add_argument("--episodes", type=int, default=20)
+    p.add_argument("--route", default=RANDOM_ROUTE, help="held-out route ('random': a new "
+                   "random route per episode)")
+    p.add_argument("--eval-seed", type=int, default=1000, help="first held-out episode seed")
+    p.add_argument("--front-ds", type=float, default=10.0, help="optimiser grid, m")
+    p.add_argument("--front-dv", type=float, default=1.0, help="optimiser grid, m/s")
+    p.add_argument("--force", action="store_true", help="retrain runs this script finished")
     p.add_argument("--skip-training", action="store_true", help="evaluate existing runs")
-    args = p.parse_args()
+    args = p.parse_args(argv)
+    if args.episodes < 1:
+        p.error(f"--episodes {args.episodes}: expected >= 1")
 
-    route = TrainConfig().route
-    timings = {}
-    for algo in args.algos:
-        run = args.out / algo
-        if args.skip_training:
-            continue
-        start = time.perf_counter()
-        train(TrainConfig(algo=algo, out=str(run), progress_bar=False), force=args.force,
-              argv=sys.argv)
-        timings[algo] = time.perf_counter() - start
-        print(f"trained {algo} in {timings[algo] / 60:.1f} min", flush=True)
-
+    timings = train_runs(args.algos, args.seeds, args.out, args.force, args.skip_training)
     agents = {"cruise": make_agent("cruise"), "eco": make_agent("eco")}
-    # Each run's final model, and the best one the evaluation callback kept (judged on four
-    # episodes of the training's fixed car, so a noisy pick): both are trained agents.
-    trained = []
-    for algo in args.algos:
-        run = args.out / algo
-        agents[algo] = load_trained_agent(run / MODEL_FILE)
-        trained.append(algo)
-        if (run / BEST_MODEL_FILE).is_file():
-            agents[f"{algo}_best"] = load_trained_agent(run / BEST_MODEL_FILE)
-            trained.append(f"{algo}_best")
-    results = evaluate_agents(agents, route=route, episodes=args.episodes, seed=args.seed,
-                              env_kwargs=EVAL_ENV_KWARGS)
-    rows, files = write_outputs(results, args.out / "evaluation")
-    by_name = {r.agent: r for r in rows}
-    print(f"\n## {route}, {args.episodes} held-out episodes from seed {args.seed}\n")
-    print(markdown_table(rows))
-    if timings:
-        print("\ntraining time: " + ", ".join(f"{a} {t / 60:.1f} min" for a, t in timings.items()))
+    for name in args.algos:
+        for seed in args.seeds:
+            agents[f"{name}_seed{seed}"] = load_trained_agent(
+                args.out / f"{name}_seed{seed}" / MODEL_FILE)
+    # No optimum aimed at each of the many agents' trip times: the front is interpolated.
+    fronts = OptimumFronts(FrontSettings(ds=args.front_ds, dv=args.front_dv, aim=False))
+    start = time.perf_counter()
+    results = evaluate_agents(agents, route=args.route, episodes=args.episodes,
+                              seed=args.eval_seed, fronts=fronts)
+    eval_s = time.perf_counter() - start
 
-    cruise = by_name["cruise"]
-    finish_ok = all(by_name[a].mean["success_rate"] >= MIN_SUCCESS for a in trained)
-    better = [a for a in trained
-              if by_name[a].mean["wear_per_km"] < cruise.mean["wear_per_km"]
-              and by_name[a].mean["mean_speed"] >= cruise.mean["mean_speed"]]
-    print(f"\n[{'PASS' if finish_ok else 'FAIL'}] every trained agent finishes in >= "
-          f"{MIN_SUCCESS:.0%} of episodes: " + ", ".join(
-              f"{a} {by_name[a].mean['success_rate']:.0%}" for a in trained))
-    print(f"[{'PASS' if better else 'FAIL'}] less wear per km than cruise "
-          f"({cruise.mean['wear_per_km']:.0f} mm^3/km) at >= its mean speed "
-          f"({cruise.mean['mean_speed']:.2f} m/s): {', '.join(better) or 'none'}")
-    print(f"outputs: {files['markdown'].parent}")
-    return 0 if finish_ok and better else 1
+    rows: dict[str, list[dict[str, float]]] = {"cruise": [seed_summary(results["cruise"])],
+                                               "eco": [seed_summary(results["eco"])]}
+    for name in args.algos:
+        rows[name] = []
+        for seed in args.seeds:
+            summary = seed_summary(results[f"{name}_seed{seed}"])
+            if (name, seed) in timings:
+                summary["train_s"] = timings[(name, seed)]
+            rows[name].append(summary)
+    lines = [f"## {args.route}, {args.episodes} held-out episodes from seed {args.eval_seed}, "
+             f"seeds {' '.join(map(str, args.seeds))}", "", table(rows), "",
+             f"Mean over seeds +- the 95 % interval of that mean (Student's t). Evaluation and "
+             f"fronts took {eval_s / 60:.1f} min ({fronts.solves} optima solved)."]
+    results_ok = True
+    lines.append("")
+    for ok, line in checks(rows, args.algos):
+        results_ok &= ok
+        lines.append(f"- [{'PASS' if ok else 'FAIL'}] {line}")
+    text = "\n".join(lines)
+    print(text)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "benchmark.md").write_text(text + "\n")
+    return 0 if results_ok else 1
 
 
 if __name__ == "__main__":

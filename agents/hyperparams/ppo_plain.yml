@@ -1,12 +1,21 @@
 # PPO for TyreWear-v0 driving alone (no controller inside the policy): `train.py --no-residual`.
 # stable-baselines3's PPO defaults throughout (n_steps 2048, batch 64, 10 epochs, lr 3e-4,
-# gamma 0.99, GAE 0.95, clip 0.2, std 1 at the start, 64x64 tanh); only the zoo's run keys are set.
-# The observation is already scaled to order 1 by the env (observation.LAYOUT), so VecNormalize
-# normalises the reward only: running statistics of an entry that never varied in training
-# (the air on one day, a route's flat grade) would turn its first new value into +-10.
+# gamma 0.99, GAE 0.95, clip 0.2, std 1 at the start, 64x64 tanh) on one car, as CleanRL's
+# ppo_continuous_action.py and SB3's own examples run it: with one car a rollout is 2048 steps
+# and the policy updates eight times as often per step as with eight (measured: the steering's
+# std fell to 0.09 in 400k steps on one car, and stayed at 0.65 over 400k on eight).
 TyreWear-v0:
-  n_envs: 8
-  n_timesteps: 1000000
+  n_envs: 1
+  n_timesteps: 700000
   policy: MlpPolicy
   callback: agents.training.TyreMetricsCallback
+  # The observation is already scaled to order 1 by the env (observation.LAYOUT), so
+  # VecNormalize scales the reward only: running statistics of an entry that never varied in
+  # training (the air on one day, a route's flat grade) would turn its first new value into +-10.
   normalize: {norm_obs: false, norm_reward: true}
+  # Half the training episodes start rolling at 0-25 m/s: from rest, every first try stalls
+  # alike and teaches nothing, while a rolling car meets the road's bends and limits at once.
+  # The other half start from rest, as evaluation does (trained only rolling, a policy brakes
+  # at rest and stalls). The payload stays the default's.
+  env_kwargs:
+    randomisation: {payload: [0.0, 300.0], initial_speed: [0.0, 25.0], standing_starts: 0.5}

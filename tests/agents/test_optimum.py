@@ -115,12 +115,17 @@ def test_bad_settings_name_the_value(kwargs, message):
 
 
 # --- driven in the env (the straight, coarse grid) -------------------------------------------
+#: One car on one day for every episode (the default env draws payload and air): one front
+#: serves them all.
+FIXED = {"randomisation": {}, "air_temperature": 295.0}
+
+
 @pytest.fixture(scope="module")
 def straight():
     fronts = OptimumFronts(COARSE)
     results = evaluate_agents({"cruise": CruiseController(), "eco": EcoController()},
                               route="straight", episodes=2, seed=3, fronts=fronts,
-                              optimum_at="cruise")
+                              optimum_at="cruise", env_kwargs=FIXED)
     return fronts, results
 
 
@@ -150,12 +155,12 @@ def test_fronts_are_cached_by_the_episodes_conditions(straight):
     fronts, results = straight
     assert len(fronts.fronts) == 1  # two seeds of an unrandomised env: one front
     solves, seconds = fronts.solves, fronts.seconds
-    env = make_env("straight")
+    env = make_env("straight", FIXED)
     cruise_time = results["cruise"][0].time
     front = fronts.front(env, 99, None, [cruise_time])  # another seed, the same car and air
     assert fronts.solves == solves and fronts.seconds == pytest.approx(seconds)
     assert front.conditions.payload_kg == 0.0 and seconds > 0.0
-    heavy = make_env("straight", {"randomisation": {"payload": (200.0, 300.0)}})
+    heavy = make_env("straight", {**FIXED, "randomisation": {"payload": (200.0, 300.0)}})
     other = fronts.front(heavy, 99, None, [cruise_time])
     assert other.conditions != front.conditions and len(fronts.fronts) == 2
     assert 200.0 <= other.conditions.payload_kg <= 300.0

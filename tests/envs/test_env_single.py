@@ -294,7 +294,7 @@ def test_a_car_that_stands_still_stalls_after_the_grace():
     env = TyreWearEnv(route="straight")
     env.reset(seed=0)
     cfg = env.config
-    for k in range(1, 1000):
+    for _ in range(1000):
         _, _, terminated, truncated, info = env.step(np.array([-1.0, 0.0], np.float32))
         if terminated or truncated:
             break
@@ -422,8 +422,8 @@ def test_observation_entries_are_the_scaled_quantities():
     np.testing.assert_allclose(raw("lateral_offset"), info["lateral_offset"], atol=1e-6)
     np.testing.assert_allclose(raw("progress"), info["distance"] / 1000.0, rtol=1e-5)
     # 10 steps at 12 m/s are ~12 m, under the rate's 100 m floor.
-    np.testing.assert_allclose(raw("episode_wear_rate"),
-                               info["wear_mm3"].sum() * 1000.0 / core.EPISODE_WEAR_RATE_MIN_DISTANCE,
+    floor_km = core.EPISODE_WEAR_RATE_MIN_DISTANCE / 1000.0
+    np.testing.assert_allclose(raw("episode_wear_rate"), info["wear_mm3"].sum() / floor_km,
                                rtol=1e-5)
     np.testing.assert_allclose(raw("speed_limit_preview"), 100 / 3.6, rtol=1e-5)
     np.testing.assert_allclose(raw("curvature_preview"), 0.0, atol=1e-9)
@@ -500,3 +500,40 @@ def test_grade_is_felt_and_reported():
     preview = obs[LAYOUT.slice("grade_preview")] * 0.1
     assert preview[0] == pytest.approx(route.grade_at(env.batch.s_local[0]), abs=1e-6)
     assert max(grades) > 0.05
+
+
+def test_a_randomised_initial_speed_is_drawn_after_the_rest():
+    kwargs = {"route": "straight", "air_temperature": (280.0, 300.0)}
+    fixed = TyreWearEnv(**kwargs, randomisation={"payload": (0.0, 300.0)})
+    rolling = TyreWearEnv(**kwargs, randomisation={"payload": (0.0, 300.0),
+                                                   "initial_speed": (5.0, 10.0)})
+    speeds = []
+    for seed in range(5):
+        _, a = fixed.reset(seed=seed)
+        _, b = rolling.reset(seed=seed)
+        # The older draws are untouched: the same air and car for the same seed.
+        assert a["air_temperature"] == b["air_temperature"]
+        assert fixed.batch.cars.mass[0] == rolling.batch.cars.mass[0]
+        assert a["speed"] == 0.0 and 5.0 <= b["speed"] <= 10.0
+        speeds.append(b["speed"])
+    assert len(set(speeds)) == 5
+
+
+def test_the_default_episode_varies_with_the_seed():
+    env = TyreWearEnv(route="straight")
+    seen = set()
+    for seed in range(3):
+        _, info = env.reset(seed=seed)
+        seen.add((info["air_temperature"], float(env.batch.cars.mass[0])))
+    assert len(seen) == 3
+    _, again = env.reset(seed=0)
+    assert (again["air_temperature"], float(env.batch.cars.mass[0])) in seen
+
+
+def test_standing_starts_put_that_share_of_randomised_starts_at_rest():
+    env = TyreWearEnv(route="straight", randomisation={"initial_speed": (5.0, 10.0),
+                                                       "standing_starts": 0.5})
+    speeds = np.array([env.reset(seed=s)[1]["speed"] for s in range(200)])
+    at_rest = speeds == 0.0
+    assert 0.35 < at_rest.mean() < 0.65
+    assert np.all((speeds[~at_rest] >= 5.0) & (speeds[~at_rest] <= 10.0))

@@ -186,7 +186,10 @@ def test_maximum_lateral_acceleration():
     def throttle(st):
         return np.clip(0.5 * (speeds - st.vx) + 0.15, -1.0, 1.0)
 
-    _, _, states, _ = simulate(P, throttle, steer, 20.0, speed=speeds, n=n)
+    # The tyres' limit under a throttle held open: traction control would cut the drive of a
+    # front wheel past its peak and move the limit with it.
+    car = P.replace(traction_control=False)
+    _, _, states, _ = simulate(car, throttle, steer, 20.0, speed=speeds, n=n)
     ay = np.array([s.vx * s.yaw_rate for s in states[-30:]])  # the last 3 s
     mean, spread = ay.mean(axis=0), ay.std(axis=0)
     stable = spread < 0.02 * G
@@ -304,7 +307,7 @@ def test_traction_control_limits_wheelspin(drivetrain):
     """Full throttle at low speed on a slippery road (surface 0.4): without TC the driven
     wheels spin up, with it they stay near the target slip."""
     kw = dict(speed=5.0, surface=0.4)
-    p = P.replace(drivetrain=drivetrain)
+    p = P.replace(drivetrain=drivetrain, traction_control=False)
     driven = p.drive_shares > 0
     _, out_free, _, _ = simulate(p, 1.0, 0.0, 3.0, **kw)
     tc = p.replace(traction_control=True)

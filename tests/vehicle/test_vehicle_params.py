@@ -29,7 +29,7 @@ def test_defaults_are_the_documented_car():
     p = VehicleParams()
     assert p.mass == 1529.0
     assert p.drivetrain is Drivetrain.FWD
-    assert p.abs_enabled and not p.traction_control
+    assert p.abs_enabled and p.traction_control  # ESC, mandatory in the EU since 2014
     # The thesis' 3750 N on each wheel (equal static loads, cg_front_fraction 0.5).
     np.testing.assert_allclose(p.static_wheel_loads, p.mass * G / 4)
     assert p.static_wheel_loads.sum() == pytest.approx(p.weight)

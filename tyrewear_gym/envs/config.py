@@ -137,6 +137,12 @@ class Randomisation:
     initial_tyre_temperature: K, ``(low, high)`` (default: equal to the cold-inflation
         temperature, the tyres having stood in a 22 C garage).
     road_friction: factor on every segment's friction, ``(low, high)`` (wet roads ~0.6).
+    initial_speed: m/s, ``(low, high)``, in place of :attr:`EnvConfig.initial_speed`: a spread
+        of start states for training (a car that starts rolling meets the road's bends and
+        limits before it has learnt to move off, where every first try stalls alike).
+    standing_starts: share (0-1) of the randomised starts that are from
+        :attr:`EnvConfig.initial_speed` all the same (a policy trained only rolling never
+        learns to move off: at rest it brakes and stalls).
     The air temperature is randomised through ``EnvConfig.air_temperature``.
     """
 
@@ -146,6 +152,9 @@ class Randomisation:
         None, check=value_or_range, low=200.0, high=400.0)
     road_friction: tuple[float, float] | None = field(None, check=value_or_range, low=0.05,
                                                       high=1.5)
+    initial_speed: tuple[float, float] | None = field(None, check=value_or_range, low=0.0,
+                                                      high=70.0)
+    standing_starts: float = field(0.0, check=number, ge=0.0, le=1.0)
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -314,9 +323,8 @@ def make_config(route: Any = "country", vehicle: Any = None, tyre: Any = None,
     if unknown:
         raise TypeError(f"unknown keyword argument(s) {sorted(unknown)}; known: "
                         f"{sorted(known | named)}")
-    return EnvConfig(
-        route=route, vehicle=vehicle_p,
-        reward=_dataclass(RewardWeights, reward, "reward") or RewardWeights(),
-        randomisation=_dataclass(Randomisation, randomisation, "randomisation") or Randomisation(),
-        **options,
-    )
+    given = {"reward": _dataclass(RewardWeights, reward, "reward"),
+             "randomisation": _dataclass(Randomisation, randomisation, "randomisation")}
+    # Left out, they take EnvConfig's own defaults (the default episode's randomisation).
+    return EnvConfig(route=route, vehicle=vehicle_p,
+                     **{k: v for k, v in given.items() if v is not None}, **options)

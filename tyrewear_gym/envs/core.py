@@ -29,7 +29,7 @@ from ..vehicle import state as vs
 from ..vehicle.dynamics import N_SCRATCH, advance_car, load_transfer_gain
 from ..vehicle.params import N_WHEELS
 from . import observation as ob
-from .config import (PARALLEL_MIN_CARS, ActionMode, EnvConfig, RewardWeights, RulesConsts)
+from .config import PARALLEL_MIN_CARS, ActionMode, EnvConfig, RewardWeights, RulesConsts
 
 #: Names of the reward's terms, in the order of :attr:`CarBatch.terms` columns.
 REWARD_TERMS: tuple[str, ...] = ("progress", "time", "wear", "temperature", "speeding",
@@ -424,7 +424,13 @@ class CarBatch:
             t_tyre = (rng.uniform(*rnd.initial_tyre_temperature)
                       if rnd.initial_tyre_temperature else vp.tyre.t_cold)
             friction = rng.uniform(*rnd.road_friction) if rnd.road_friction else 1.0
-            fresh_s, fresh_w = initial_state(1, vp, speed=cfg.initial_speed, x=x0, y=y0, yaw=h0,
+            # Drawn last: older seeds keep every other draw.
+            speed = cfg.initial_speed
+            if rnd.initial_speed:
+                rolling = rng.uniform(*rnd.initial_speed)
+                if not (rnd.standing_starts and rng.uniform() < rnd.standing_starts):
+                    speed = rolling
+            fresh_s, fresh_w = initial_state(1, vp, speed=speed, x=x0, y=y0, yaw=h0,
                                              tyre_temperature=t_tyre).buffers
             scalars[:, i] = fresh_s[:, 0]
             wheels[:, i] = fresh_w[:, 0]

@@ -37,8 +37,9 @@ OBSERVATION_TABLE
 Each step's reward is the sum of its terms, each reported in ``info["reward_terms"]``, with
 weights in :class:`~tyrewear_gym.envs.config.RewardWeights`:
 ``progress * metres along the route - time * seconds - wear * mm^3 worn (4 tyres)
-- temperature * kelvin-seconds above 343 K - speeding * metres over the limit``, minus
-``off_road`` once when the car leaves the road, plus ``success`` once when it finishes.
+- temperature * kelvin-seconds above 343 K - speeding * metres over the limit
+- verge * metre-seconds beyond the road's edge``, minus ``off_road`` once when the car goes
+beyond the verge, minus ``stall`` once when it stalls, plus ``success`` once when it finishes.
 ``python benchmarks/reward_balance.py`` drives the default cruise
 (``tyrewear_gym.drivers.CruiseController`` on the default route) and prints the terms per km:
 at the default weights (progress 0.1/m, time 1/s, wear 0.03/mm^3, speeding 0.5/m) it earns a
@@ -46,17 +47,29 @@ return of about +273 and its wear term is 5.1 % of its progress term, at 171 mm^
 ``--agent eco`` (the careful driver) wears 86 mm^3/km. The weights price a second of trip
 time at 33 mm^3 of tread.
 
+Two rules keep ordinary RL from learning to park (``docs/MODEL.md`` section 13 has the
+experiments that chose them). Standing still never pays: a car slower than ``stall_speed``
+(1 m/s) after ``stall_grace`` (10 s) has stalled, and the episode ends with the ``stall``
+penalty (100, like leaving the road), where a discounted -1/s would have been worth -10. And
+the road's edge teaches: beyond it the car drives on over a verge of ``verge_width`` (3 m),
+paying ``verge`` (2) per second and metre of depth, so the penalty's slope points back to the
+road; only beyond the verge does the episode end.
+
 ## Starting State
 
 At the start of the route on the centreline, heading along the road, at ``initial_speed``
-(default at rest), tyres at the cold-inflation temperature (295 K, 2.2 bar) unless randomised.
+(default at rest; ``Randomisation.initial_speed`` draws it from a range instead), tyres at the
+cold-inflation temperature (295 K, 2.2 bar) unless randomised. The default episode varies with
+the seed: the air temperature is drawn from 278-303 K (5-30 C) and the payload from 0-300 kg
+(``Randomisation()`` and a fixed ``air_temperature`` give one car on one day); the route is
+the same.
 
 ## Episode End
 
-Termination: the car reaches the end of the route (``info["is_success"]``) or leaves the road
-(``|lateral offset| > half_width``). Truncation: the time limit (by default the route at 5 m/s
-on average plus 30 s). ``step()`` before ``reset()``, or after the episode ended, raises
-``gymnasium.error.ResetNeeded``.
+Termination: the car reaches the end of the route (``info["is_success"]``), goes beyond the
+verge (``|lateral offset| > half_width + verge_width``) or stalls. Truncation: the time limit
+(by default the route at 5 m/s on average plus 30 s). ``step()`` before ``reset()``, or after
+the episode ended, raises ``gymnasium.error.ResetNeeded``.
 
 ## Information
 
@@ -79,9 +92,11 @@ run), ``energy_J``, ``air_temperature``, ``reward_terms`` and ``is_success``.
 | control_period | 0.1 | seconds per step |
 | n_substeps | None | vehicle substeps per step; None: substeps of at most 0.02 s (5 at 0.1 s); at most 0.05 s each |
 | time_limit | None | seconds; None derives it from the route |
-| air_temperature | 295.0 | K, a value or a (low, high) range sampled at each reset |
+| air_temperature | (278.15, 303.15) | K, a value or a (low, high) range sampled at each reset |
 | initial_speed | 0.0 | m/s |
-| randomisation | ``Randomisation()`` | payload, initial tyre temperature, road friction ranges |
+| randomisation | payload 0-300 kg | payload, initial tyre temperature, road friction, initial speed ranges |
+| verge_width | 3.0 | m beyond the road's edge before the episode ends |
+| stall_speed, stall_grace | 1.0, 10.0 | m/s and s of the stall rule (0 m/s: off) |
 | laps | 1 | laps of a closed route |
 | render_mode | None | "rgb_array" or "human" |
 
@@ -96,7 +111,9 @@ temperature from that episode on.
 
 ## Version History
 
-* v0: initial version.
+* v0: initial version. Since its first release (the package is not yet 1.0): the verge and
+  the stall rule, ``episode_wear_rate`` in place of ``cumulative_wear`` in the observation, a
+  default episode that varies with the seed (air, payload), traction control on by default.
 """
 
 from __future__ import annotations

@@ -67,8 +67,10 @@ class VehicleParams:
         max_brake_torque: total brake torque of the four wheels, N m (7000: enough to lock
             every wheel on dry asphalt).
         brake_bias_front: front share of the brake torque, - (0.6).
-        abs_enabled, traction_control: ideal slip limiters, on/off (ABS is mandatory on new
-            cars; traction control is optional).
+        abs_enabled, traction_control: ideal slip limiters, on/off (both on: every new car
+            registered in the EU since 1 November 2014 has electronic stability control,
+            Regulation (EC) No 661/2009, and the ESC systems fitted, such as Bosch's ESP,
+            include ABS and traction control).
         abs_slip, tc_slip: target slip ratios of the limiters; ``None`` takes the slip of peak
             longitudinal force of the tyre model (:func:`peak_slip_ratio`).
         slip_control_min_speed: below this speed (m/s) the limiters let go, as real ABS does,
@@ -111,7 +113,7 @@ class VehicleParams:
     max_brake_torque: float = 7000.0
     brake_bias_front: float = 0.6
     abs_enabled: bool = True
-    traction_control: bool = False
+    traction_control: bool = True
     abs_slip: float | None = None
     tc_slip: float | None = None
     slip_control_min_speed: float = 1.0
