@@ -6,6 +6,7 @@ source "$(dirname "$0")/scripts/venv.sh"
 cd "$ROOT"
 "$PY" train.py --algo ppo --timesteps 200000 --seed 0 --out runs/quickstart --force \
     --no-progress-bar "$@"
+# The default env draws each episode's air and payload; the gap to the optimum is measured on
+# the optimiser's coarse grid (about half a minute per episode).
 "$PY" evaluate.py --agents cruise eco runs/quickstart/best_model.zip --route country \
-    --episodes 5 --seed 123 --out results/quickstart --env-kwargs "air_temperature=[285, 305]" \
-    "randomisation={payload: [0, 300]}"
+    --episodes 5 --seed 123 --out results/quickstart --front-ds 10 --front-dv 1

@@ -63,35 +63,44 @@ class ActionMode(str, Enum):
 class RewardWeights:
     """Weights of the reward's terms; each step's reward is their sum.
 
-    progress: per metre travelled along the route (> 0 forwards, < 0 backwards).
+    progress: per metre travelled along the route (> 0 forwards, < 0 backwards). 0.4: the
+        progress of 2.5 m/s pays for the time cost, so moving off from rest pays at once;
+        at 0.1 (10 m/s to break even) every start cost more than standing still, and a
+        policy learnt to stall rather than drive (docs/MODEL.md section 13). Over a finished
+        trip the term sums to the same 0.4 x the route's length however it is driven, so it
+        does not change which finished trip is best.
     time: per second of driving (a cost: with progress alone, crawling would pay best).
-    wear: per mm^3 of tread worn, all four tyres (0.03: at the default cruise the wear term is
-        about 5 % of the progress term, the balance the weights were designed for;
-        ``python benchmarks/reward_balance.py`` prints it).
+    wear: per mm^3 of tread worn, all four tyres (0.03: with ``time`` it prices a second of
+        trip time at 33 mm^3 of tread; ``python benchmarks/reward_balance.py`` prints the
+        terms of the default cruise).
     temperature: per kelvin-second of each tyre above ``temperature_threshold``.
     temperature_threshold: K (343 K = 70 C: road tyres are designed for 30-60 C).
-    speeding: per metre driven above the speed limit (metres over = seconds x m/s over).
+    speeding: per metre driven above the speed limit (metres over = seconds x m/s over);
+        above ``progress``, so that a metre per second over the limit loses more than it
+        earns.
     verge: per second and metre of the car's distance beyond the road's edge, while it drives
         on the verge (:attr:`EnvConfig.verge_width`): the penalty grows with the excursion, so
         its gradient points back onto the road (a car that leaves the road learns the way
         back, rather than only that the episode ended).
-    off_road: once, when the car goes beyond the verge (the episode ends).
+    off_road: once, when the car goes beyond the verge (the episode ends): 400, the
+        progress of a kilometre.
     stall: once, when the car stalls (slower than :attr:`EnvConfig.stall_speed` after
         :attr:`EnvConfig.stall_grace`; the episode ends): standing still must never pay, and
         a discounted -1/s would (at gamma 0.99 and 0.1 s steps it is worth -10 in all, less
-        than the wear an exploring policy causes on its way).
+        than the wear an exploring policy causes on its way). 400, as ``off_road``: neither
+        way out of an episode may be cheaper than the other.
     success: once, when the car finishes the route.
     """
 
-    progress: float = field(0.1, check=number, ge=0.0)
+    progress: float = field(0.4, check=number, ge=0.0)
     time: float = field(1.0, check=number, ge=0.0)
     wear: float = field(0.03, check=number, ge=0.0)
     temperature: float = field(0.05, check=number, ge=0.0)
     temperature_threshold: float = field(343.0, check=number, ge=0.0)
-    speeding: float = field(0.5, check=number, ge=0.0)
+    speeding: float = field(2.0, check=number, ge=0.0)
     verge: float = field(2.0, check=number, ge=0.0)
-    off_road: float = field(100.0, check=number, ge=0.0)
-    stall: float = field(100.0, check=number, ge=0.0)
+    off_road: float = field(400.0, check=number, ge=0.0)
+    stall: float = field(400.0, check=number, ge=0.0)
     success: float = field(50.0, check=number, ge=0.0)
 
     def __post_init__(self) -> None:

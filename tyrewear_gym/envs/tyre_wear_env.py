@@ -42,15 +42,15 @@ weights in :class:`~tyrewear_gym.envs.config.RewardWeights`:
 beyond the verge, minus ``stall`` once when it stalls, plus ``success`` once when it finishes.
 ``python benchmarks/reward_balance.py`` drives the default cruise
 (``tyrewear_gym.drivers.CruiseController`` on the default route) and prints the terms per km:
-at the default weights (progress 0.1/m, time 1/s, wear 0.03/mm^3, speeding 0.5/m) it earns a
-return of about +273 and its wear term is 5.1 % of its progress term, at 171 mm^3/km;
-``--agent eco`` (the careful driver) wears 86 mm^3/km. The weights price a second of trip
-time at 33 mm^3 of tread.
+at the default weights (progress 0.4/m, time 1/s, wear 0.03/mm^3, speeding 2/m) it earns a
+return of about +1727 (seed 0) and its wear term is 1.3 % of its progress term, at
+175 mm^3/km; ``--agent eco`` (the careful driver) wears 88 mm^3/km and returns +1715. The
+weights price a second of trip time at 33 mm^3 of tread.
 
 Two rules keep ordinary RL from learning to park (``docs/MODEL.md`` section 13 has the
 experiments that chose them). Standing still never pays: a car slower than ``stall_speed``
 (1 m/s) after ``stall_grace`` (10 s) has stalled, and the episode ends with the ``stall``
-penalty (100, like leaving the road), where a discounted -1/s would have been worth -10. And
+penalty (400, like leaving the road), where a discounted -1/s would have been worth -10. And
 the road's edge teaches: beyond it the car drives on over a verge of ``verge_width`` (3 m),
 paying ``verge`` (2) per second and metre of depth, so the penalty's slope points back to the
 road; only beyond the verge does the episode end.
