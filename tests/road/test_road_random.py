@@ -120,3 +120,13 @@ def test_a_long_route_builds_in_linear_time():
     small, large = _seconds(2e5, 2), _seconds(1e6, 2)
     # Linear: 5 (a little more from caches, as the table outgrows them); samples x segments: 25.
     assert large / small < 12.0
+
+
+def test_the_last_straight_is_never_a_sliver():
+    # Seed 2117 at 6 km once ended its last bend 0.12 m before the end: a straight the
+    # route's samples cannot resolve, so the route could not be built.
+    from tyrewear_gym.road.random_route import MIN_LAST_STRAIGHT
+
+    route = random_route(2117, 6000.0, max_grade=0.0625)
+    assert route.length == pytest.approx(6000.0)
+    assert route.segments[-1].length >= MIN_LAST_STRAIGHT

@@ -31,6 +31,9 @@ from .vertical import FLAT, MAX_GRADE, VerticalProfile, curve_length, design_k
 
 #: Default route length, m.
 DEFAULT_LENGTH: float = 3000.0
+#: Shortest last straight, m (two of the default sample spacings): the remainder after the
+#: last bend is never a sliver.
+MIN_LAST_STRAIGHT: float = 1.0
 #: Comfortable lateral acceleration that sets bend speed limits, m/s^2.
 DEFAULT_LATERAL_ACCELERATION: float = 3.0
 #: Straight lengths are drawn uniformly from this range, m.
@@ -112,7 +115,9 @@ def random_route(
         if abs(heading + direction * angle) > MAX_NET_HEADING:
             direction = -direction
         bend_length = radius * angle + transition  # two clothoids plus the shortened arc
-        if run + bend_length >= remaining:
+        # The last straight takes the remainder: never a sliver (a bend ending 0.1 m before
+        # the end would leave a straight the route's samples cannot resolve).
+        if run + bend_length >= remaining - MIN_LAST_STRAIGHT:
             break
         corner = math.sqrt(a_lat * radius)
         limit = corner if corner < speed_limit else None  # None: the road's own limit
