@@ -537,3 +537,8 @@ def test_standing_starts_put_that_share_of_randomised_starts_at_rest():
     at_rest = speeds == 0.0
     assert 0.35 < at_rest.mean() < 0.65
     assert np.all((speeds[~at_rest] >= 5.0) & (speeds[~at_rest] <= 10.0))
+
+
+def test_standing_starts_without_a_speed_range_are_refused():
+    with pytest.raises(ValueError, match=r"standing_starts=0\.5: .*initial_speed"):
+        TyreWearEnv(route="straight", randomisation={"standing_starts": 0.5})

@@ -167,6 +167,9 @@ class Randomisation:
 
     def __post_init__(self) -> None:
         check_fields(self)
+        if self.standing_starts > 0.0 and self.initial_speed is None:
+            raise ValueError(f"Randomisation.standing_starts={self.standing_starts!r}: a share "
+                             "of randomised starts needs initial_speed=(low, high) as well")
 
 
 @dataclasses.dataclass(frozen=True)
