@@ -44,6 +44,7 @@ from agents.config import TrainConfig  # noqa: E402
 from agents.evaluation import (  # noqa: E402
     RANDOM_ROUTE,
     Episode,
+    episode_values,
     evaluate_agents,
     load_trained_agent,
     make_agent,
@@ -86,15 +87,20 @@ def interval(values: Sequence[float]) -> tuple[float, float]:
 
 
 def seed_summary(episodes: Sequence[Episode]) -> dict[str, float]:
-    """One agent's means over its episodes (trip time, wear and gap over finished ones)."""
-    done = [e for e in episodes if e.success]
-    gaps = [e.wear_gap_to_optimum for e in done if math.isfinite(e.wear_gap_to_optimum)]
+    """One agent's means over its episodes (evaluation's per-episode quantities; the trip
+    time, wear and gap over the finished ones, which alone have them)."""
+    values = [episode_values(e) for e in episodes]
+    done = [v for v, e in zip(values, episodes, strict=True) if e.success]
+    gaps = [v["wear_gap_to_optimum"] for v in done if math.isfinite(v["wear_gap_to_optimum"])]
+
+    def over_done(key: str) -> float:
+        return statistics.fmean(v[key] for v in done) if done else math.nan
+
     return {
-        "return": statistics.fmean(e.ret for e in episodes),
+        "return": statistics.fmean(v["return"] for v in values),
         "success": len(done) / len(episodes),
-        "trip_time": statistics.fmean(e.time for e in done) if done else math.nan,
-        "wear_per_km": (statistics.fmean(float(e.wear_per_km.sum()) for e in done)
-                        if done else math.nan),
+        "trip_time": over_done("trip_time"),
+        "wear_per_km": over_done("wear_per_km"),
         "gap": statistics.fmean(gaps) if gaps else math.nan,
         "gap_measured": len(gaps) / len(episodes),
     }
