@@ -18,6 +18,7 @@ import yaml
 from tyrewear_gym.road import list_routes
 
 from .config import ALGORITHMS, ConfigError, TrainConfig, merged, parse_key_values
+from .teacher import TEACHERS
 
 #: train.py's flags that --resume may repeat only with the run's own value: (flag, field).
 _RUN_FLAGS = (("--algo", "algo"), ("--route", "route"), ("--n-envs", "n_envs"),
@@ -100,6 +101,10 @@ def _train_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-residual", action="store_true",
                    help="train a policy that drives alone, without CruiseController inside it "
                    "(hyperparameters: agents/hyperparams/<algo>_plain.yml)")
+    p.add_argument("--teacher", choices=TEACHERS, default=None,
+                   help="with --no-residual: clone the policy from this driver before RL "
+                   "(optimum: ProfileController on the route's wear-optimal profile at the "
+                   "reward's price of time; see agents/teacher.py)")
     p.add_argument("--no-progress-bar", action="store_true", help="hide the progress bar")
     p.add_argument("--resume", type=Path, default=None, metavar="RUN_DIR",
                    help="continue an interrupted run from its last checkpoint")
@@ -120,7 +125,8 @@ def build_train_config(args: argparse.Namespace) -> TrainConfig:
     flags = {"algo": args.algo, "route": args.route, "timesteps": args.timesteps,
              "n_envs": args.n_envs, "seed": args.seed, "out": args.out, "vec_env": args.vec_env,
              "hyperparams_file": args.hyperparams_file, "checkpoint_freq": args.checkpoint_freq,
-             "eval_freq": args.eval_freq, "eval_episodes": args.eval_episodes}
+             "eval_freq": args.eval_freq, "eval_episodes": args.eval_episodes,
+             "teacher": args.teacher}
     data.update({k: v for k, v in flags.items() if v is not None})
     if args.env_kwargs:
         data["env_kwargs"] = {**data.get("env_kwargs", {}), **parse_key_values(args.env_kwargs)}

@@ -29,6 +29,7 @@ from tyrewear_gym.checks import integer, optional
 from tyrewear_gym.envs import make_config
 from tyrewear_gym.road import list_routes
 
+from .teacher import TEACHERS
 from .vec_env import VEC_ENV_KINDS
 from .wrappers import ResidualConfig
 
@@ -416,6 +417,8 @@ class TrainConfig:
     trains a policy that drives alone, with no controller inside it, on the hyperparameters of
     ``agents/hyperparams/<algo>_plain.yml`` (stable-baselines3's defaults) unless
     ``hyperparams_file`` names others; a file that wraps a controller is then refused.
+    teacher: None, or the teacher a policy that drives alone is cloned from before RL
+    (``--teacher``, :mod:`agents.teacher`: "optimum", "cruise" or "eco").
     """
 
     algo: str = "ppo"
@@ -435,6 +438,7 @@ class TrainConfig:
     progress_bar: bool = True
     torch_threads: int = 1
     residual: bool = True
+    teacher: str | None = None
 
     def __post_init__(self) -> None:
         if self.algo not in ALGORITHMS:
@@ -458,6 +462,14 @@ class TrainConfig:
         for name in ("residual", "progress_bar"):
             if not isinstance(getattr(self, name), bool):
                 raise ConfigError(f"{name}={getattr(self, name)!r}: expected true or false")
+        if self.teacher is not None:
+            if self.teacher not in TEACHERS:
+                raise ConfigError(f"teacher={self.teacher!r}: expected one of "
+                                  f"{list(TEACHERS)} or none")
+            if self.residual:
+                raise ConfigError(f"teacher={self.teacher!r}: a teacher starts a policy that "
+                                  "drives alone; pass --no-residual (the residual policy "
+                                  "already has CruiseController inside it)")
         if "route" in self.env_kwargs:
             raise ConfigError("env_kwargs: set the route with --route, not route=")
         try:  # the environment's own validation, now rather than after the networks are built

@@ -14,6 +14,7 @@ A run directory holds::
 from __future__ import annotations
 
 import dataclasses
+import json
 import platform
 import re
 import shutil
@@ -52,10 +53,13 @@ from .config import (
     parse_hyperparams,
     run_env_kwargs,
 )
+from .teacher import TeacherConfig, teach
 from .vec_env import make_vec_env
 from .wrappers import ResidualVecEnv
 
 CONFIG_FILE = "config.yaml"
+#: What cloning from the teacher did (``--teacher``): :class:`agents.teacher.TeacherResult`.
+TEACHER_FILE = "teacher.json"
 MODEL_FILE = "model.zip"
 VECNORMALIZE_FILE = "vecnormalize.pkl"
 BEST_MODEL_FILE = "best_model.zip"
@@ -330,9 +334,12 @@ def build_model(cfg: TrainConfig, hp: Hyperparams, run_dir: Path) -> BaseAlgorit
 
 
 def train(cfg: TrainConfig, force: bool = False, argv: list[str] | None = None,
-          callbacks: Sequence[BaseCallback] = ()) -> RunResult:
+          callbacks: Sequence[BaseCallback] = (), teacher: TeacherConfig | None = None
+          ) -> RunResult:
     """Train ``cfg.algo`` from scratch into ``cfg.out``; returns where the model is.
-    ``callbacks`` run after the run's own (a sweep's reporting to Ray Tune).
+    ``callbacks`` run after the run's own (a sweep's reporting to Ray Tune). ``teacher``: how
+    ``cfg.teacher`` teaches (default ``TeacherConfig(cfg.teacher)``); what it did and how are
+    written to ``teacher.json``.
 
     Everything is checked, and the model built, before anything is written to the folder.
     """
@@ -342,6 +349,17 @@ def train(cfg: TrainConfig, force: bool = False, argv: list[str] | None = None,
     model = build_model(cfg, hp, Path(cfg.out))
     run_dir = prepare_run_dir(cfg.out, force)
     write_run_config(run_dir, cfg, hp, argv)
+    if cfg.teacher is not None:
+        how = teacher or TeacherConfig(cfg.teacher)
+        if how.teacher != cfg.teacher:
+            raise ConfigError(f"teacher={how.teacher!r} given for a run whose teacher is "
+                              f"{cfg.teacher!r}")
+        taught, rehearsal = teach(model, {**run_env_kwargs(cfg, hp), "route": cfg.route}, how,
+                                  cfg.seed)
+        (run_dir / TEACHER_FILE).write_text(json.dumps(
+            {"config": dataclasses.asdict(how), "result": dataclasses.asdict(taught)}, indent=2))
+        if rehearsal is not None:
+            callbacks = [rehearsal, *callbacks]
     return _learn(model, cfg, hp, run_dir, cfg.timesteps or hp.n_timesteps, reset=True,
                   extra=callbacks)
 
@@ -406,4 +424,12 @@ def resume(run_dir: str | Path, timesteps: int | None = None,
         break
     else:
         raise ConfigError(f"{run_dir}: no loadable checkpoint ({'; '.join(errors)})")
+    if cfg.teacher is not None:
+        # The policy was cloned when the run started; the rehearsal, if any, goes on with the
+        # same demonstrations (seeded alike).
+        how = TeacherConfig.from_dict(json.loads((run_dir / TEACHER_FILE).read_text())["config"])
+        _, rehearsal = teach(model, {**run_env_kwargs(cfg, hp), "route": cfg.route}, how,
+                             cfg.seed, clone_policy=False)
+        if rehearsal is not None:
+            callbacks = [rehearsal, *callbacks]
     return _learn(model, cfg, hp, run_dir, total, reset=False, extra=callbacks)

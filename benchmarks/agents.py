@@ -5,7 +5,8 @@
 
 Trains each algorithm once per seed with the defaults of ``train.py`` (``ppo`` and ``sac``:
 agents/hyperparams/<algo>.yml, a policy correcting CruiseController; ``ppo_plain``:
-``train.py --no-residual``, SB3's PPO defaults with no controller inside the policy), timing
+``train.py --no-residual``, SB3's PPO defaults with no controller inside the policy;
+``ppo_teacher``: the same cloned from the optimum first, ``--teacher optimum``), timing
 each run, then drives every trained final model and CruiseController and EcoController on the
 same held-out episodes with evaluate.py's code: by default on random routes no training saw
 (``--route random``: episode ``k`` on ``random_route(eval_seed + k)``), each with the default
@@ -21,7 +22,8 @@ and the training wall time, then these checks, fixed before any result was seen:
 * every seed's mean gap to the optimum is <= 10 % (the goal is 5 %); a seed none of whose
   episodes has a gap (every trip faster than the fastest optimum ProfileController drives)
   fails it, as unmeasured;
-* training takes at most 5 min for PPO and 15 min for SAC (``ppo_plain``: 15 min).
+* training takes at most 5 min for PPO and 15 min for SAC (``ppo_plain``, ``ppo_teacher``:
+  15 min).
 
 Exit status 0 when every check passes, 1 otherwise. The tables also go to
 ``<out>/benchmark.md``; the README's agents table is that file's.
@@ -37,6 +39,7 @@ import sys
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import NamedTuple
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run from a checkout
 
@@ -52,17 +55,28 @@ from agents.evaluation import (  # noqa: E402
 from agents.optimum import FrontSettings, OptimumFronts  # noqa: E402
 from agents.training import MODEL_FILE, train  # noqa: E402
 
-#: Benchmark names: train.py's algorithm and whether its policy drives alone (--no-residual).
-RUNS: dict[str, tuple[str, bool]] = {"ppo": ("ppo", True), "sac": ("sac", True),
-                                     "td3": ("td3", True), "a2c": ("a2c", True),
-                                     "ppo_plain": ("ppo", False)}
-DEFAULT_RUNS = ("ppo", "sac", "ppo_plain")
+
+class Run(NamedTuple):
+    """A benchmark entry: train.py's algorithm, whether the policy corrects CruiseController
+    (False: ``--no-residual``) and the teacher it is cloned from first (``--teacher``)."""
+
+    algo: str
+    residual: bool = True
+    teacher: str | None = None
+
+
+#: Benchmark names and the train.py runs they are.
+RUNS: dict[str, Run] = {"ppo": Run("ppo"), "sac": Run("sac"), "td3": Run("td3"),
+                        "a2c": Run("a2c"), "ppo_plain": Run("ppo", residual=False),
+                        "ppo_teacher": Run("ppo", residual=False, teacher="optimum")}
+DEFAULT_RUNS = ("ppo", "sac", "ppo_plain", "ppo_teacher")
 #: Fraction of held-out episodes every seed must finish.
 MIN_SUCCESS = 0.95
 #: Largest mean gap to the optimum a seed may have, %, and the goal.
 MAX_GAP_PERCENT, GOAL_GAP_PERCENT = 10.0, 5.0
 #: Training budgets on 2 cores, s.
-MAX_TRAIN_S = {"ppo": 5 * 60.0, "sac": 15 * 60.0, "ppo_plain": 15 * 60.0}
+MAX_TRAIN_S = {"ppo": 5 * 60.0, "sac": 15 * 60.0, "ppo_plain": 15 * 60.0,
+               "ppo_teacher": 15 * 60.0}
 #: Two-sided 95 % quantiles of Student's t by degrees of freedom (NIST/SEMATECH e-Handbook of
 #: Statistical Methods, table 1.4.2.3.2); beyond 30 the normal's 1.96 is within 2 %.
 T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306,
@@ -165,7 +179,7 @@ def train_runs(names: Sequence[str], seeds: Sequence[int], out: Path, force: boo
     run's own record."""
     timings: dict[tuple[str, int], float] = {}
     for name in names:
-        algo, residual = RUNS[name]
+        spec = RUNS[name]
         for seed in seeds:
             run = out / f"{name}_seed{seed}"
             record = run / TIMINGS_FILE
@@ -174,7 +188,8 @@ def train_runs(names: Sequence[str], seeds: Sequence[int], out: Path, force: boo
             done = record.is_file() and (run / MODEL_FILE).is_file()
             if not skip and (force or not done):
                 start = time.perf_counter()
-                train(TrainConfig(algo=algo, seed=seed, out=str(run), residual=residual,
+                train(TrainConfig(algo=spec.algo, seed=seed, out=str(run),
+                                  residual=spec.residual, teacher=spec.teacher,
                                   progress_bar=False), force=True, argv=sys.argv)
                 seconds = time.perf_counter() - start
                 record.write_text(json.dumps({"train_s": seconds}))

@@ -1,0 +1,339 @@
+"""A teacher's start for a policy that drives alone: behaviour cloning before RL (``--teacher``).
+
+An RL policy that starts from random weights has to find out, by exploring, that the car must
+be driven off from rest and steered round the first bend before anything pays; with SB3's
+Gaussian policies it can also lose that knowledge for good, once its mean at some state lies
+so far beyond the action's bounds that every sample is clipped to the same action (measured: a
+seed of ``train.py --no-residual`` whose mean torque at rest was -1.9 with std 0.26 stalled in
+every held-out episode). A teacher avoids both. Before RL begins:
+
+1. the teacher drives demonstration episodes from rest in the run's training env (its
+   payloads and air randomised as in training; the rolling starts left out, since the
+   optimum is solved from rest), each executed action perturbed by Gaussian noise of std
+   ``noise`` while the teacher's own action is recorded, so that the demonstrations cover the
+   states a noisy policy reaches and show the way back from them (Laskey et al., "DART: Noise
+   Injection for Robust Imitation Learning", CoRL 2017);
+2. the policy's mean action (PPO's and A2C's Gaussian policies) is fitted to the recorded
+   actions by least squares (behaviour cloning). The critic is left to RL: fitted to the
+   demonstrations' discounted returns as well (tried), it made the evaluation returns of
+   the first 300k steps worse in both seeds tried;
+3. a Gaussian policy's state-independent action std is set to ``std``: the cloned policy then
+   explores around the teacher rather than with SB3's initial std of 1, which clips half of
+   its torque samples to full brake or full drive.
+
+The teachers are the hand-written controllers (:mod:`tyrewear_gym.drivers`) and ``optimum``:
+:class:`~tyrewear_gym.drivers.ProfileController` on the route's wear-optimal speed profile at
+the reward's own price of time (``RewardWeights.time / RewardWeights.wear`` mm^3 per second,
+:func:`~tyrewear_gym.studies.speed_profile.optimal_speed_profile`), solved once for the run's
+route, car (with the mean payload) and the air's mean temperature, from rest.
+
+The demonstration steps are counted apart from the RL budget (``TeacherResult.steps``) and the
+cloning's wall time is part of the run's.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import torch
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+
+from tyrewear_gym.checks import check_fields, field, integer, number
+from tyrewear_gym.drivers import CruiseController, EcoController, ProfileController
+from tyrewear_gym.envs import EnvConfig, make_config
+from tyrewear_gym.studies.speed_profile import optimal_speed_profile
+
+from .vec_env import BatchedVecEnv
+
+#: The teachers ``--teacher`` accepts.
+TEACHERS = ("optimum", "cruise", "eco")
+
+
+class TeacherError(ValueError):
+    """A teacher that cannot teach this run (its action mode, its route)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class ActionSpread:
+    """A standard deviation per action, in the action's [-1, 1] units: torque (``a[0]``) and
+    steering (``a[1]``)."""
+
+    torque: float = field(0.3, check=number, ge=0.0)
+    steer: float = field(0.05, check=number, ge=0.0)
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+
+    def as_array(self) -> np.ndarray:
+        """``(2,)`` in the action's order."""
+        return np.array([self.torque, self.steer])
+
+
+@dataclasses.dataclass(frozen=True)
+class TeacherConfig:
+    """How a policy is cloned from a teacher before RL.
+
+    teacher: one of :data:`TEACHERS`. steps: demonstration env steps, all cars together
+    (40,000: about 16 episodes on country). cars: cars driven at once (4).
+    noise: std of the Gaussian noise on each executed action (DART): 0.3 on the torque, 0.05
+    on the steering. The steering is the sensitive one: with 0.1 on it (3.4 degrees of
+    road-wheel angle), CruiseController, whose loop corrects it, finished none of 18 episodes
+    on country (12,000 steps of four cars, :func:`demonstrations`), while with 0.05 it
+    finished all four it drove. epochs: passes over the demonstrations (20). batch_size: samples
+    per gradient step (256). learning_rate: Adam's (1e-3). std: a Gaussian policy's action std
+    after cloning (the noise the demonstrations were driven with). rehearsal: minibatches of
+    the demonstrations the policy's mean is fitted to again after every rollout of RL
+    (:class:`TeacherRehearsal`; 0: cloned at the start only).
+    """
+
+    teacher: str = "optimum"
+    steps: int = field(40_000, check=integer, ge=1)
+    cars: int = field(4, check=integer, ge=1)
+    noise: ActionSpread = dataclasses.field(default_factory=ActionSpread)
+    epochs: int = field(20, check=integer, ge=1)
+    batch_size: int = field(256, check=integer, ge=1)
+    learning_rate: float = field(1e-3, check=number, gt=0.0)
+    std: ActionSpread = dataclasses.field(default_factory=ActionSpread)
+    rehearsal: int = field(0, check=integer, ge=0)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> TeacherConfig:
+        """The config :func:`dataclasses.asdict` wrote (``teacher.json``)."""
+        spreads = {k: ActionSpread(**data[k]) for k in ("noise", "std") if k in data}
+        return cls(**{**data, **spreads})
+
+    def __post_init__(self) -> None:
+        if self.teacher not in TEACHERS:
+            raise TeacherError(f"teacher={self.teacher!r}: expected one of {list(TEACHERS)}")
+        for name in ("noise", "std"):
+            if not isinstance(getattr(self, name), ActionSpread):
+                raise TeacherError(f"TeacherConfig.{name}={getattr(self, name)!r}: expected "
+                                   "an ActionSpread(torque, steer)")
+        check_fields(self)
+        if not np.all(self.std.as_array() > 0.0):
+            raise TeacherError(f"TeacherConfig.std={self.std!r}: expected > 0 for both "
+                               "actions (a Gaussian's log std)")
+
+
+@dataclasses.dataclass(frozen=True)
+class TeacherResult:
+    """What cloning did: steps (demonstration env steps), episodes (demonstrations that ended),
+    finished (of those, the share that reached the finish), loss (the fit's mean squared
+    error over the last epoch, action units squared), seconds (wall time, demonstrations and
+    fit)."""
+
+    steps: int
+    episodes: int
+    finished: float
+    loss: float
+    seconds: float
+
+
+Policy = Callable[[np.ndarray], np.ndarray]
+
+
+def optimum_speed_time_weight(config: EnvConfig) -> float:
+    """The reward's price of a second of trip time in tread, mm^3/s: what the optimum the
+    ``optimum`` teacher drives is solved for."""
+    w = config.reward
+    if not w.wear > 0:
+        raise TeacherError(f"reward.wear={w.wear!r}: the optimum teacher needs wear priced "
+                           "(> 0) to know what a second is worth")
+    return w.time / w.wear
+
+
+def make_teacher(name: str, config: EnvConfig) -> Policy:
+    """The teacher ``name`` as a function from unscaled-to-the-env observations ``(n, OBS_SIZE)``
+    to actions ``(n, 2)`` in [-1, 1]."""
+    if config.action_mode.value != "torque":
+        raise TeacherError(f"action_mode={config.action_mode.value!r}: the teachers drive "
+                           "torque actions only")
+    if name == "cruise":
+        controller = CruiseController()
+    elif name == "eco":
+        controller = EcoController()
+    elif name == "optimum":
+        if config.laps != 1:
+            raise TeacherError(f"laps={config.laps}: the optimiser plans one lap")
+        payload = config.randomisation.payload or (0.0, 0.0)
+        vehicle = config.vehicle.replace(mass=config.vehicle.mass + float(np.mean(payload)))
+        profile = optimal_speed_profile(config.route,
+                                        time_weight=optimum_speed_time_weight(config),
+                                        vehicle=vehicle,
+                                        t_air=float(np.mean(config.air_temperature)))
+        controller = ProfileController(distance_m=profile.distance_m.tolist(),
+                                       speed_mps=profile.speed_mps.tolist(),
+                                       finish_distance=config.finish_distance)
+    else:
+        raise TeacherError(f"teacher={name!r}: expected one of {list(TEACHERS)}")
+    return lambda obs: controller.predict(obs)[0]
+
+
+@dataclasses.dataclass(frozen=True)
+class Demonstrations:
+    """What the teacher showed, step by step of ``cars`` cars driven at once.
+
+    obs: ``(steps, cars, OBS_SIZE)`` what the cars observed (before any VecNormalize).
+    actions: ``(steps, cars, 2)`` the teacher's actions there (not the noisy ones executed).
+    rewards: ``(steps, cars)`` the env's rewards for the executed actions. dones: ``(steps,
+    cars)`` whether the car's episode ended with that step. episodes: episodes that ended.
+    finished: of those, the share that reached the finish.
+    """
+
+    obs: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    dones: np.ndarray
+    episodes: int
+    finished: float
+
+
+def demonstrations(venv: VecEnv, teacher: Policy, cfg: TeacherConfig,
+                   rng: np.random.Generator) -> Demonstrations:
+    """``cfg.steps`` steps (all cars together) of ``venv`` driven by the teacher plus noise
+    (module docstring)."""
+    n = venv.num_envs
+    rounds = -(-cfg.steps // n)
+    obs = venv.reset()
+    seen = np.empty((rounds, n, venv.observation_space.shape[0]), dtype=np.float32)
+    taught = np.empty((rounds, n, 2), dtype=np.float32)
+    rewards = np.empty((rounds, n))
+    ended = np.empty((rounds, n), dtype=bool)
+    episodes, finished = 0, 0
+    for k in range(rounds):
+        action = np.clip(np.asarray(teacher(obs), dtype=np.float32), -1.0, 1.0)
+        seen[k], taught[k] = obs, action
+        noisy = np.clip(action + cfg.noise.as_array() * rng.standard_normal(action.shape),
+                        -1.0, 1.0)
+        obs, rewards[k], ended[k], infos = venv.step(noisy.astype(np.float32))
+        for done, info in zip(ended[k], infos, strict=True):
+            if done:
+                episodes += 1
+                finished += bool(info.get("is_success", False))
+    share = finished / episodes if episodes else float("nan")
+    return Demonstrations(seen, taught, rewards, ended, episodes, share)
+
+
+def _fit(policy: ActorCriticPolicy, optimiser: torch.optim.Optimizer, x: torch.Tensor,
+         y: torch.Tensor, batches: Sequence[torch.Tensor]) -> float:
+    """Least-squares steps of the policy's mean towards ``y`` at ``x``, one per index batch;
+    the mean squared error over them."""
+    policy.set_training_mode(True)
+    total, count = 0.0, 0
+    for batch in batches:
+        mean = policy.get_distribution(x[batch]).distribution.mean
+        loss = torch.mean((mean - y[batch]) ** 2)
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+        total += float(loss.detach()) * batch.numel()
+        count += batch.numel()
+    policy.set_training_mode(False)
+    return total / max(count, 1)
+
+
+def _optimiser(policy: ActorCriticPolicy, cfg: TeacherConfig) -> torch.optim.Optimizer:
+    """Adam over everything but the std, which cloning sets and RL learns."""
+    return torch.optim.Adam([p for name, p in policy.named_parameters() if name != "log_std"],
+                            lr=cfg.learning_rate)
+
+
+def _check_policy(model: BaseAlgorithm) -> ActorCriticPolicy:
+    policy = model.policy
+    if not isinstance(policy, ActorCriticPolicy) or not hasattr(policy, "log_std"):
+        raise TeacherError(f"{type(model).__name__}: cloning fits an actor-critic with a "
+                           "Gaussian policy (PPO, A2C)")
+    return policy
+
+
+def clone(model: BaseAlgorithm, obs: np.ndarray, actions: np.ndarray, cfg: TeacherConfig,
+          seed: int) -> float:
+    """Fit ``model``'s mean action to ``actions`` at ``obs`` (least squares); returns the last
+    epoch's mean squared error. The policy's std is then set to ``cfg.std``.
+
+    ``model``: an actor-critic with a Gaussian policy (PPO, A2C), whose mean is unbounded: the
+    teacher's actions inside [-1, 1] are fitted as they are."""
+    policy = _check_policy(model)
+    generator = torch.Generator().manual_seed(seed)
+    x = torch.as_tensor(obs, dtype=torch.float32)
+    y = torch.as_tensor(actions, dtype=torch.float32)
+    optimiser = _optimiser(policy, cfg)
+    loss = float("nan")
+    for _ in range(cfg.epochs):
+        loss = _fit(policy, optimiser, x, y,
+                    torch.randperm(x.shape[0], generator=generator).split(cfg.batch_size))
+    with torch.no_grad():
+        policy.log_std.copy_(torch.as_tensor(np.log(cfg.std.as_array())))
+    return loss
+
+
+class TeacherRehearsal(BaseCallback):
+    """Keeps the teacher's lesson during RL: after each rollout, ``TeacherConfig.rehearsal``
+    least-squares steps of the policy's mean towards the demonstrations (minibatches drawn at
+    random), alongside the algorithm's own update. Without them PPO fine-tuning forgot parts
+    of the clone (module docstring).
+
+    ``obs`` must be what the policy sees (scaled by the training VecNormalize, if any, as it
+    was when they were taken)."""
+
+    def __init__(self, obs: np.ndarray, actions: np.ndarray, cfg: TeacherConfig, seed: int
+                 ) -> None:
+        super().__init__()
+        self.x = torch.as_tensor(obs, dtype=torch.float32)
+        self.y = torch.as_tensor(actions, dtype=torch.float32)
+        self.cfg = cfg
+        self.generator = torch.Generator().manual_seed(seed)
+        self.optimiser: torch.optim.Optimizer | None = None
+        self.last_loss = float("nan")
+
+    def _on_training_start(self) -> None:
+        self.optimiser = _optimiser(_check_policy(self.model), self.cfg)
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        if self.optimiser is None:
+            return
+        draws = torch.randint(self.x.shape[0], (self.cfg.rehearsal, self.cfg.batch_size),
+                              generator=self.generator)
+        self.last_loss = _fit(self.model.policy, self.optimiser, self.x, self.y, draws)
+        self.logger.record("teacher/rehearsal_loss", self.last_loss)
+
+
+def teach(model: BaseAlgorithm, env_kwargs: Mapping[str, Any], cfg: TeacherConfig, seed: int,
+          clone_policy: bool = True) -> tuple[TeacherResult, TeacherRehearsal | None]:
+    """Clone ``model`` from ``cfg.teacher`` (module docstring); returns what cloning did and
+    the callback that rehearses the lesson during RL (None when ``cfg.rehearsal`` is 0).
+    ``env_kwargs``: the run's ``TyreWear-v0`` arguments (route included); the demonstrations
+    start from rest. ``clone_policy=False`` only drives the demonstrations and makes the
+    callback (a resumed run, whose policy was cloned when it started)."""
+    start = time.perf_counter()
+    _check_policy(model)
+    rolling = make_config(**env_kwargs).randomisation
+    demo_kwargs = {**env_kwargs, "randomisation": dataclasses.replace(
+        rolling, initial_speed=None, standing_starts=0.0)}
+    teacher = make_teacher(cfg.teacher, make_config(**demo_kwargs))
+    venv = BatchedVecEnv(cfg.cars, **demo_kwargs)
+    venv.seed(seed)
+    try:
+        demo = demonstrations(venv, teacher, cfg, np.random.default_rng(seed))
+    finally:
+        venv.close()
+    # The policy sees what its training env gives it: VecNormalize's scaling, if any.
+    obs = demo.obs.reshape(-1, demo.obs.shape[-1])
+    actions = demo.actions.reshape(-1, 2)
+    train_env = model.get_env()
+    if isinstance(train_env, VecNormalize):
+        obs = train_env.normalize_obs(obs)
+    loss = clone(model, obs, actions, cfg, seed) if clone_policy else float("nan")
+    rehearsal = TeacherRehearsal(obs, actions, cfg, seed) if cfg.rehearsal else None
+    return (TeacherResult(int(demo.rewards.size), demo.episodes, demo.finished, loss,
+                          time.perf_counter() - start), rehearsal)
