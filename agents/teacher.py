@@ -90,7 +90,8 @@ class TeacherConfig:
     per gradient step (256). learning_rate: Adam's (1e-3). std: a Gaussian policy's action std
     after cloning (the noise the demonstrations were driven with). rehearsal: minibatches of
     the demonstrations the policy's mean is fitted to again after every rollout of RL
-    (:class:`TeacherRehearsal`; 0: cloned at the start only).
+    (:class:`TeacherRehearsal`; 0: cloned at the start only). 32 against PPO's 320 of its own
+    per rollout (SB3's defaults: 2048 steps, 10 epochs of batches of 64).
     """
 
     teacher: str = "optimum"
@@ -101,7 +102,7 @@ class TeacherConfig:
     batch_size: int = field(256, check=integer, ge=1)
     learning_rate: float = field(1e-3, check=number, gt=0.0)
     std: ActionSpread = dataclasses.field(default_factory=ActionSpread)
-    rehearsal: int = field(0, check=integer, ge=0)
+    rehearsal: int = field(32, check=integer, ge=0)
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> TeacherConfig:
