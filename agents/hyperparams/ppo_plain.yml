@@ -4,6 +4,8 @@
 # ppo_continuous_action.py and SB3's own examples run it: with one car a rollout is 2048 steps
 # and the policy updates eight times as often per step as with eight (measured: the steering's
 # std fell to 0.09 in 400k steps on one car, and stayed at 0.65 over 400k on eight).
+# `train.py --no-residual --teacher optimum` clones this policy from the optimum before RL
+# (agents/teacher.py): over three seeds it then finishes every held-out episode on country.
 TyreWear-v0:
   n_envs: 1
   n_timesteps: 700000
