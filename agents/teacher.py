@@ -34,8 +34,11 @@ cloning's wall time is part of the run's.
 from __future__ import annotations
 
 import dataclasses
+import json
+import math
 import time
 from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -43,11 +46,11 @@ import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.policies import ActorCriticPolicy
-from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
 
 from tyrewear_gym.checks import check_fields, field, integer, number
 from tyrewear_gym.drivers import CruiseController, EcoController, ProfileController
-from tyrewear_gym.envs import EnvConfig, make_config
+from tyrewear_gym.envs import EnvConfig
 from tyrewear_gym.studies.speed_profile import optimal_speed_profile
 
 from .vec_env import BatchedVecEnv
@@ -309,20 +312,41 @@ class TeacherRehearsal(BaseCallback):
         self.logger.record("teacher/rehearsal_loss", self.last_loss)
 
 
-def teach(model: BaseAlgorithm, env_kwargs: Mapping[str, Any], cfg: TeacherConfig, seed: int,
+def env_kwargs_of(config: EnvConfig) -> dict[str, Any]:
+    """``TyreWear-v0`` keyword arguments that make ``config`` again."""
+    return {f.name: getattr(config, f.name) for f in dataclasses.fields(config)}
+
+
+def training_env_config(venv: VecEnv) -> EnvConfig:
+    """The :class:`EnvConfig` of the cars a model trains on, below its VecEnv wrappers (ours,
+    or the DummyVecEnv/SubprocVecEnv of ``TyreWear-v0`` that rl-baselines3-zoo builds)."""
+    while isinstance(venv, VecEnvWrapper):
+        venv = venv.venv
+    if isinstance(venv, BatchedVecEnv):
+        return venv.config
+    try:
+        config = venv.get_attr("config", [0])[0]
+    except AttributeError:
+        config = None
+    if not isinstance(config, EnvConfig):
+        raise TeacherError(f"{type(venv).__name__}: its first env has no TyreWear-v0 "
+                           "config; the teacher drives TyreWear-v0 only")
+    return config
+
+
+def teach(model: BaseAlgorithm, config: EnvConfig, cfg: TeacherConfig, seed: int,
           clone_policy: bool = True) -> tuple[TeacherResult, TeacherRehearsal | None]:
     """Clone ``model`` from ``cfg.teacher`` (module docstring); returns what cloning did and
     the callback that rehearses the lesson during RL (None when ``cfg.rehearsal`` is 0).
-    ``env_kwargs``: the run's ``TyreWear-v0`` arguments (route included); the demonstrations
-    start from rest. ``clone_policy=False`` only drives the demonstrations and makes the
-    callback (a resumed run, whose policy was cloned when it started)."""
+    ``config``: the env the model trains on (its randomised starts are left out: the
+    demonstrations start from rest). ``clone_policy=False`` only drives the demonstrations
+    and makes the callback (a resumed run, whose policy was cloned when it started)."""
     start = time.perf_counter()
     _check_policy(model)
-    rolling = make_config(**env_kwargs).randomisation
-    demo_kwargs = {**env_kwargs, "randomisation": dataclasses.replace(
-        rolling, initial_speed=None, standing_starts=0.0)}
-    teacher = make_teacher(cfg.teacher, make_config(**demo_kwargs))
-    venv = BatchedVecEnv(cfg.cars, **demo_kwargs)
+    demo_config = config.replace(randomisation=dataclasses.replace(
+        config.randomisation, initial_speed=None, standing_starts=0.0))
+    teacher = make_teacher(cfg.teacher, demo_config)
+    venv = BatchedVecEnv(cfg.cars, **env_kwargs_of(demo_config))
     venv.seed(seed)
     try:
         demo = demonstrations(venv, teacher, cfg, np.random.default_rng(seed))
@@ -338,3 +362,52 @@ def teach(model: BaseAlgorithm, env_kwargs: Mapping[str, Any], cfg: TeacherConfi
     rehearsal = TeacherRehearsal(obs, actions, cfg, seed) if cfg.rehearsal else None
     return (TeacherResult(int(demo.rewards.size), demo.episodes, demo.finished, loss,
                           time.perf_counter() - start), rehearsal)
+
+
+class TeacherCallback(BaseCallback):
+    """The teacher in any stable-baselines3 training loop: when training starts, clones the
+    policy (unless the model has trained already: a resumed run) and then rehearses after
+    every rollout. ``train.py --teacher`` adds it; rl-baselines3-zoo takes it from a
+    hyperparameter file's ``callback:`` list, with :class:`TeacherConfig`'s fields as keyword
+    arguments (``noise`` and ``std`` as mappings of ``torque`` and ``steer``).
+
+    teacher: the teacher's name (:data:`TEACHERS`) or a whole :class:`TeacherConfig`.
+    seed: of the demonstrations (None: the model's seed, or 0). record: a JSON file to write
+    the config and :class:`TeacherResult` to (None: none).
+    """
+
+    def __init__(self, teacher: str | TeacherConfig = "optimum", seed: int | None = None,
+                 record: str | Path | None = None, **settings: Any) -> None:
+        super().__init__()
+        if isinstance(teacher, TeacherConfig):
+            if settings:
+                raise TeacherError(f"settings {sorted(settings)} given beside a TeacherConfig")
+            self.config = teacher
+        else:
+            self.config = TeacherConfig.from_dict({"teacher": teacher, **settings})
+        self.seed = None if seed is None else integer("seed", seed, ge=0)
+        self.record = None if record is None else Path(record)
+        self.result: TeacherResult | None = None
+        self.rehearsal: TeacherRehearsal | None = None
+
+    def _on_training_start(self) -> None:
+        seed = self.seed if self.seed is not None else int(self.model.seed or 0)
+        first = self.model.num_timesteps == 0
+        self.result, self.rehearsal = teach(self.model, training_env_config(self.training_env),
+                                            self.config, seed, clone_policy=first)
+        if self.rehearsal is not None:
+            self.rehearsal.init_callback(self.model)
+            self.rehearsal.on_training_start(self.locals, self.globals)
+        if self.record is not None and first:
+            # JSON has no NaN (no demonstration ended, so no share finished): null.
+            result = {k: None if isinstance(v, float) and math.isnan(v) else v
+                      for k, v in dataclasses.asdict(self.result).items()}
+            self.record.write_text(json.dumps({"config": dataclasses.asdict(self.config),
+                                               "result": result}, indent=2))
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        if self.rehearsal is not None:
+            self.rehearsal.on_rollout_end()

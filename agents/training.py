@@ -53,7 +53,7 @@ from .config import (
     parse_hyperparams,
     run_env_kwargs,
 )
-from .teacher import TeacherConfig, teach
+from .teacher import TeacherCallback, TeacherConfig
 from .vec_env import make_vec_env
 from .wrappers import ResidualVecEnv
 
@@ -354,12 +354,8 @@ def train(cfg: TrainConfig, force: bool = False, argv: list[str] | None = None,
         if how.teacher != cfg.teacher:
             raise ConfigError(f"teacher={how.teacher!r} given for a run whose teacher is "
                               f"{cfg.teacher!r}")
-        taught, rehearsal = teach(model, {**run_env_kwargs(cfg, hp), "route": cfg.route}, how,
-                                  cfg.seed)
-        (run_dir / TEACHER_FILE).write_text(json.dumps(
-            {"config": dataclasses.asdict(how), "result": dataclasses.asdict(taught)}, indent=2))
-        if rehearsal is not None:
-            callbacks = [rehearsal, *callbacks]
+        callbacks = [TeacherCallback(how, seed=cfg.seed, record=run_dir / TEACHER_FILE),
+                     *callbacks]
     return _learn(model, cfg, hp, run_dir, cfg.timesteps or hp.n_timesteps, reset=True,
                   extra=callbacks)
 
@@ -425,11 +421,8 @@ def resume(run_dir: str | Path, timesteps: int | None = None,
     else:
         raise ConfigError(f"{run_dir}: no loadable checkpoint ({'; '.join(errors)})")
     if cfg.teacher is not None:
-        # The policy was cloned when the run started; the rehearsal, if any, goes on with the
-        # same demonstrations (seeded alike).
+        # The policy was cloned when the run started; the callback rehearses the same
+        # demonstrations (seeded alike) and, the model having trained, does not clone again.
         how = TeacherConfig.from_dict(json.loads((run_dir / TEACHER_FILE).read_text())["config"])
-        _, rehearsal = teach(model, {**run_env_kwargs(cfg, hp), "route": cfg.route}, how,
-                             cfg.seed, clone_policy=False)
-        if rehearsal is not None:
-            callbacks = [rehearsal, *callbacks]
+        callbacks = [TeacherCallback(how, seed=cfg.seed), *callbacks]
     return _learn(model, cfg, hp, run_dir, total, reset=False, extra=callbacks)

@@ -16,6 +16,7 @@ from agents.cli import _train_parser, build_train_config
 from agents.config import ConfigError, TrainConfig
 from agents.teacher import (
     ActionSpread,
+    TeacherCallback,
     TeacherConfig,
     TeacherError,
     TeacherRehearsal,
@@ -23,6 +24,7 @@ from agents.teacher import (
     demonstrations,
     make_teacher,
     optimum_speed_time_weight,
+    training_env_config,
 )
 from agents.training import TEACHER_FILE, train
 from agents.vec_env import BatchedVecEnv
@@ -193,3 +195,19 @@ def test_a_resumed_teacher_run_rehearses_again(tmp_path):
     (tmp_path / "run" / "model.zip").unlink()
     result = resume(tmp_path / "run", timesteps=192)
     assert result.timesteps == 192
+
+
+def test_the_callback_takes_settings_or_a_config_not_both():
+    cb = TeacherCallback("eco", steps=100, noise={"torque": 0.1, "steer": 0.01})
+    assert cb.config == TeacherConfig("eco", steps=100, noise=ActionSpread(0.1, 0.01))
+    with pytest.raises(TeacherError, match=r"settings \['steps'\] given beside"):
+        TeacherCallback(TeacherConfig("eco"), steps=100)
+    with pytest.raises(TypeError, match="nonsense"):
+        TeacherCallback("eco", nonsense=1)
+
+
+def test_the_teacher_needs_a_tyrewear_env():
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import DummyVecEnv
+    with pytest.raises(TeacherError, match="DummyVecEnv: its first env has no TyreWear-v0"):
+        training_env_config(DummyVecEnv([lambda: gym.make("CartPole-v1")]))

@@ -8,6 +8,7 @@ and builds the model, with the residual wrapper and the callback the files name;
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import sys
@@ -16,6 +17,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from stable_baselines3 import PPO
 
 import tyrewear_gym
 from agents.config import ALGORITHMS, HYPERPARAMS_DIR, algo_arguments, load_hyperparams
@@ -115,3 +117,20 @@ def test_zoo_train_then_enjoy_round_trip(tmp_path):
                   "--deterministic"], tmp_path)
     assert enjoy.returncode == 0, enjoy.stdout[-3000:] + enjoy.stderr[-3000:]
     assert "Loading running average" in enjoy.stdout, "enjoy did not load the normalisation"
+
+
+def test_zoo_trains_a_policy_cloned_from_a_teacher(tmp_path):
+    """The README's zoo command for ``--teacher``: the callback from the command line."""
+    conf = str(HYPERPARAMS_DIR / "ppo_plain.yml")
+    teacher = ("callback:[{'agents.teacher.TeacherCallback': {'teacher': 'cruise', "
+               "'steps': 500, 'cars': 1, 'epochs': 2, 'record': 'teacher.json'}}]")
+    train = _run(["rl_zoo3.train", "--algo", "ppo", "--env", ENV_ID, "--gym-packages",
+                  "tyrewear_gym", "-f", "logs", "--conf-file", conf, "-n", "256",
+                  "--eval-freq", "-1", "--seed", "0", "--hyperparams", "n_steps:128",
+                  "batch_size:64", "n_epochs:1", teacher], tmp_path)
+    assert train.returncode == 0, train.stdout[-3000:] + train.stderr[-3000:]
+    record = json.loads((tmp_path / "teacher.json").read_text())
+    assert record["config"]["teacher"] == "cruise" and record["result"]["steps"] == 500
+    model = PPO.load(tmp_path / "logs" / "ppo" / f"{ENV_ID}_1" / f"{ENV_ID}.zip", device="cpu")
+    # Cloned with std (0.3, 0.05) and trained 256 steps: nowhere near SB3's initial std of 1.
+    assert np.all(model.policy.log_std.exp().detach().numpy() < 0.5)
