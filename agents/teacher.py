@@ -5,7 +5,7 @@ be driven off from rest and steered round the first bend before anything pays; w
 Gaussian policies it can also lose that knowledge for good, once its mean at some state lies
 so far beyond the action's bounds that every sample is clipped to the same action (measured: a
 seed of ``train.py --no-residual`` whose mean torque at rest was -1.9 with std 0.26 stalled in
-every held-out episode). A teacher avoids both. Before RL begins:
+every held-out episode). A teacher avoids both. When training starts:
 
 1. the teacher drives demonstration episodes from rest in the run's training env (its
    payloads and air randomised as in training; the rolling starts left out, since the
@@ -18,8 +18,14 @@ every held-out episode). A teacher avoids both. Before RL begins:
    demonstrations' discounted returns as well (tried), it made the evaluation returns of
    the first 300k steps worse in both seeds tried;
 3. a Gaussian policy's state-independent action std is set to ``std``: the cloned policy then
-   explores around the teacher rather than with SB3's initial std of 1, which clips half of
-   its torque samples to full brake or full drive.
+   explores around the teacher rather than with SB3's initial std of 1, which clips a third
+   of its torque samples to full brake or full drive.
+
+During RL, :class:`TeacherRehearsal` fits the mean to the demonstrations again after every
+rollout (``TeacherConfig.rehearsal`` minibatches): without it PPO forgot the clone in part
+(held out on country, the three seeds finished 19, 15 and 2 of 20; with it, 20 of 20 each;
+docs/MODEL.md section 13, runs 22 and 25). :class:`TeacherCallback` does all of it inside any
+SB3 training loop (``train.py --teacher``, or rl-baselines3-zoo's ``callback:`` list).
 
 The teachers are the hand-written controllers (:mod:`tyrewear_gym.drivers`) and ``optimum``:
 :class:`~tyrewear_gym.drivers.ProfileController` on the route's wear-optimal speed profile at
