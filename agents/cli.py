@@ -25,7 +25,7 @@ _RUN_FLAGS = (("--algo", "algo"), ("--route", "route"), ("--n-envs", "n_envs"),
               ("--seed", "seed"), ("--out", "out"), ("--vec-env", "vec_env"),
               ("--hyperparams-file", "hyperparams_file"),
               ("--checkpoint-freq", "checkpoint_freq"), ("--eval-freq", "eval_freq"),
-              ("--eval-episodes", "eval_episodes"))
+              ("--eval-episodes", "eval_episodes"), ("--teacher", "teacher"))
 
 
 def _fail(parser: argparse.ArgumentParser, message: object) -> None:

@@ -113,7 +113,7 @@ def test_a_folder_without_checkpoints_does_not_suggest_resume(capsys, tmp_path):
     (["--env-kwargs", "bogus=1"], "--env-kwargs bogus=1"),
     (["--env-kwargs", "time_limit=4"], "--env-kwargs time_limit=4"),
     (["--hyperparams", "n_epochs=3"], "--hyperparams"), (["--force"], "--force"),
-    (["--seed", "9"], "--seed 9"),
+    (["--seed", "9"], "--seed 9"), (["--teacher", "eco"], "--teacher eco differs"),
 ])
 def test_resume_refuses_conflicting_flags(capsys, finished_run, flags, message):
     before = (finished_run / "model.zip").read_bytes()
