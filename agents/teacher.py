@@ -45,7 +45,7 @@ import math
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch
@@ -55,10 +55,11 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
 
 from tyrewear_gym.checks import check_fields, field, integer, number
-from tyrewear_gym.drivers import CruiseController, EcoController, ProfileController
+from tyrewear_gym.drivers import CruiseController, EcoController
 from tyrewear_gym.envs import EnvConfig
 from tyrewear_gym.studies.speed_profile import optimal_speed_profile
 
+from .optimum import profile_controller
 from .vec_env import BatchedVecEnv
 
 #: The teachers ``--teacher`` accepts.
@@ -178,9 +179,7 @@ def make_teacher(name: str, config: EnvConfig) -> Policy:
                                         time_weight=optimum_speed_time_weight(config),
                                         vehicle=vehicle,
                                         t_air=float(np.mean(config.air_temperature)))
-        controller = ProfileController(distance_m=profile.distance_m.tolist(),
-                                       speed_mps=profile.speed_mps.tolist(),
-                                       finish_distance=config.finish_distance)
+        controller = profile_controller(profile, config.finish_distance)
     else:
         raise TeacherError(f"teacher={name!r}: expected one of {list(TEACHERS)}")
     return lambda obs: controller.predict(obs)[0]
@@ -193,16 +192,25 @@ class Demonstrations:
     obs: ``(steps, cars, OBS_SIZE)`` what the cars observed (before any VecNormalize).
     actions: ``(steps, cars, 2)`` the teacher's actions there (not the noisy ones executed).
     rewards: ``(steps, cars)`` the env's rewards for the executed actions. dones: ``(steps,
-    cars)`` whether the car's episode ended with that step. episodes: episodes that ended.
-    finished: of those, the share that reached the finish.
+    cars)`` whether the car's episode ended with that step. finished: of the episodes that
+    ended, the share that reached the finish.
     """
 
     obs: np.ndarray
     actions: np.ndarray
     rewards: np.ndarray
     dones: np.ndarray
-    episodes: int
     finished: float
+
+    @property
+    def episodes(self) -> int:
+        """Episodes that ended within the demonstrations."""
+        return int(self.dones.sum())
+
+    @property
+    def steps(self) -> int:
+        """Env steps, all cars together."""
+        return int(self.dones.size)
 
 
 def demonstrations(venv: VecEnv, teacher: Policy, cfg: TeacherConfig,
@@ -216,19 +224,18 @@ def demonstrations(venv: VecEnv, teacher: Policy, cfg: TeacherConfig,
     taught = np.empty((rounds, n, 2), dtype=np.float32)
     rewards = np.empty((rounds, n))
     ended = np.empty((rounds, n), dtype=bool)
-    episodes, finished = 0, 0
+    finished = 0
     for k in range(rounds):
         action = np.clip(np.asarray(teacher(obs), dtype=np.float32), -1.0, 1.0)
         seen[k], taught[k] = obs, action
         noisy = np.clip(action + cfg.noise.as_array() * rng.standard_normal(action.shape),
                         -1.0, 1.0)
         obs, rewards[k], ended[k], infos = venv.step(noisy.astype(np.float32))
-        for done, info in zip(ended[k], infos, strict=True):
-            if done:
-                episodes += 1
-                finished += bool(info.get("is_success", False))
-    share = finished / episodes if episodes else float("nan")
-    return Demonstrations(seen, taught, rewards, ended, episodes, share)
+        finished += sum(bool(info.get("is_success", False))
+                        for done, info in zip(ended[k], infos, strict=True) if done)
+    episodes = int(ended.sum())
+    return Demonstrations(seen, taught, rewards, ended,
+                          finished / episodes if episodes else float("nan"))
 
 
 def _fit(policy: ActorCriticPolicy, optimiser: torch.optim.Optimizer, x: torch.Tensor,
@@ -284,38 +291,30 @@ def clone(model: BaseAlgorithm, obs: np.ndarray, actions: np.ndarray, cfg: Teach
     return loss
 
 
-class TeacherRehearsal(BaseCallback):
-    """Keeps the teacher's lesson during RL: after each rollout, ``TeacherConfig.rehearsal``
-    least-squares steps of the policy's mean towards the demonstrations (minibatches drawn at
-    random), alongside the algorithm's own update. Without them PPO fine-tuning forgot parts
-    of the clone (module docstring).
+class TeacherRehearsal:
+    """Keeps the teacher's lesson during RL: each :meth:`step`, ``TeacherConfig.rehearsal``
+    least-squares steps of ``policy``'s mean towards the demonstrations (minibatches drawn at
+    random). :class:`TeacherCallback` takes one after every rollout, alongside the
+    algorithm's own update; without them PPO fine-tuning forgot parts of the clone (module
+    docstring).
 
     ``obs`` must be what the policy sees (scaled by the training VecNormalize, if any, as it
     was when they were taken)."""
 
-    def __init__(self, obs: np.ndarray, actions: np.ndarray, cfg: TeacherConfig, seed: int
-                 ) -> None:
-        super().__init__()
+    def __init__(self, policy: ActorCriticPolicy, obs: np.ndarray, actions: np.ndarray,
+                 cfg: TeacherConfig, seed: int) -> None:
+        self.policy = policy
         self.x = torch.as_tensor(obs, dtype=torch.float32)
         self.y = torch.as_tensor(actions, dtype=torch.float32)
         self.cfg = cfg
         self.generator = torch.Generator().manual_seed(seed)
-        self.optimiser: torch.optim.Optimizer | None = None
-        self.last_loss = float("nan")
+        self.optimiser = _optimiser(policy, cfg)
 
-    def _on_training_start(self) -> None:
-        self.optimiser = _optimiser(_check_policy(self.model), self.cfg)
-
-    def _on_step(self) -> bool:
-        return True
-
-    def _on_rollout_end(self) -> None:
-        if self.optimiser is None:
-            return
+    def step(self) -> float:
+        """One rehearsal; the mean squared error over its minibatches."""
         draws = torch.randint(self.x.shape[0], (self.cfg.rehearsal, self.cfg.batch_size),
                               generator=self.generator)
-        self.last_loss = _fit(self.model.policy, self.optimiser, self.x, self.y, draws)
-        self.logger.record("teacher/rehearsal_loss", self.last_loss)
+        return _fit(self.policy, self.optimiser, self.x, self.y, draws)
 
 
 def env_kwargs_of(config: EnvConfig) -> dict[str, Any]:
@@ -340,15 +339,22 @@ def training_env_config(venv: VecEnv) -> EnvConfig:
     return config
 
 
+class Lesson(NamedTuple):
+    """What :func:`teach` gives: what cloning did, and the rehearsal that keeps it during RL
+    (None when ``TeacherConfig.rehearsal`` is 0)."""
+
+    result: TeacherResult
+    rehearsal: TeacherRehearsal | None
+
+
 def teach(model: BaseAlgorithm, config: EnvConfig, cfg: TeacherConfig, seed: int,
-          clone_policy: bool = True) -> tuple[TeacherResult, TeacherRehearsal | None]:
-    """Clone ``model`` from ``cfg.teacher`` (module docstring); returns what cloning did and
-    the callback that rehearses the lesson during RL (None when ``cfg.rehearsal`` is 0).
+          clone_policy: bool = True) -> Lesson:
+    """Clone ``model`` from ``cfg.teacher`` (module docstring); returns the :class:`Lesson`.
     ``config``: the env the model trains on (its randomised starts are left out: the
     demonstrations start from rest). ``clone_policy=False`` only drives the demonstrations
-    and makes the callback (a resumed run, whose policy was cloned when it started)."""
+    and makes the rehearsal (a resumed run, whose policy was cloned when it started)."""
     start = time.perf_counter()
-    _check_policy(model)
+    policy = _check_policy(model)
     demo_config = config.replace(randomisation=dataclasses.replace(
         config.randomisation, initial_speed=None, standing_starts=0.0))
     teacher = make_teacher(cfg.teacher, demo_config)
@@ -365,9 +371,9 @@ def teach(model: BaseAlgorithm, config: EnvConfig, cfg: TeacherConfig, seed: int
     if isinstance(train_env, VecNormalize):
         obs = train_env.normalize_obs(obs)
     loss = clone(model, obs, actions, cfg, seed) if clone_policy else float("nan")
-    rehearsal = TeacherRehearsal(obs, actions, cfg, seed) if cfg.rehearsal else None
-    return (TeacherResult(int(demo.rewards.size), demo.episodes, demo.finished, loss,
-                          time.perf_counter() - start), rehearsal)
+    rehearsal = TeacherRehearsal(policy, obs, actions, cfg, seed) if cfg.rehearsal else None
+    return Lesson(TeacherResult(demo.steps, demo.episodes, demo.finished, loss,
+                                time.perf_counter() - start), rehearsal)
 
 
 class TeacherCallback(BaseCallback):
@@ -401,9 +407,6 @@ class TeacherCallback(BaseCallback):
         first = self.model.num_timesteps == 0
         self.result, self.rehearsal = teach(self.model, training_env_config(self.training_env),
                                             self.config, seed, clone_policy=first)
-        if self.rehearsal is not None:
-            self.rehearsal.init_callback(self.model)
-            self.rehearsal.on_training_start(self.locals, self.globals)
         if self.record is not None and first:
             # JSON has no NaN (no demonstration ended, so no share finished): null.
             result = {k: None if isinstance(v, float) and math.isnan(v) else v
@@ -416,4 +419,4 @@ class TeacherCallback(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         if self.rehearsal is not None:
-            self.rehearsal.on_rollout_end()
+            self.logger.record("teacher/rehearsal_loss", self.rehearsal.step())

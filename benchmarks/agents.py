@@ -58,25 +58,26 @@ from agents.training import MODEL_FILE, train  # noqa: E402
 
 class Run(NamedTuple):
     """A benchmark entry: train.py's algorithm, whether the policy corrects CruiseController
-    (False: ``--no-residual``) and the teacher it is cloned from first (``--teacher``)."""
+    (False: ``--no-residual``), the teacher it is cloned from first (``--teacher``) and the
+    most its training may take on 2 cores, s (None: no check)."""
 
     algo: str
     residual: bool = True
     teacher: str | None = None
+    max_train_s: float | None = None
 
 
-#: Benchmark names and the train.py runs they are.
-RUNS: dict[str, Run] = {"ppo": Run("ppo"), "sac": Run("sac"), "td3": Run("td3"),
-                        "a2c": Run("a2c"), "ppo_plain": Run("ppo", residual=False),
-                        "ppo_teacher": Run("ppo", residual=False, teacher="optimum")}
+#: Benchmark names and the train.py runs they are; the training budgets are issue 13's.
+RUNS: dict[str, Run] = {
+    "ppo": Run("ppo", max_train_s=5 * 60.0), "sac": Run("sac", max_train_s=15 * 60.0),
+    "td3": Run("td3"), "a2c": Run("a2c"),
+    "ppo_plain": Run("ppo", residual=False, max_train_s=15 * 60.0),
+    "ppo_teacher": Run("ppo", residual=False, teacher="optimum", max_train_s=15 * 60.0)}
 DEFAULT_RUNS = ("ppo", "sac", "ppo_plain", "ppo_teacher")
 #: Fraction of held-out episodes every seed must finish.
 MIN_SUCCESS = 0.95
 #: Largest mean gap to the optimum a seed may have, %, and the goal.
 MAX_GAP_PERCENT, GOAL_GAP_PERCENT = 10.0, 5.0
-#: Training budgets on 2 cores, s.
-MAX_TRAIN_S = {"ppo": 5 * 60.0, "sac": 15 * 60.0, "ppo_plain": 15 * 60.0,
-               "ppo_teacher": 15 * 60.0}
 #: Two-sided 95 % quantiles of Student's t by degrees of freedom (NIST/SEMATECH e-Handbook of
 #: Statistical Methods, table 1.4.2.3.2); beyond 30 the normal's 1.96 is within 2 %.
 T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306,
@@ -165,7 +166,7 @@ def checks(rows: Mapping[str, Sequence[Mapping[str, float]]], trained: Sequence[
                     f"(goal {GOAL_GAP_PERCENT:.0f} %): "
                     + ", ".join("unmeasured" if not math.isfinite(g) else f"{g:+.1f} %"
                                 for g in gaps)))
-        limit = MAX_TRAIN_S.get(name)
+        limit = RUNS[name].max_train_s
         times = [s["train_s"] for s in seeds if "train_s" in s]
         if limit is not None and times:
             out.append((max(times) <= limit, f"{name}: trains in <= {limit / 60:.0f} min: "

@@ -172,16 +172,12 @@ def test_rehearsal_pulls_the_policy_back_to_the_teacher():
     rng = np.random.default_rng(2)
     obs = rng.uniform(-1, 1, (1000, model.observation_space.shape[0])).astype(np.float32)
     actions = np.full((1000, 2), 0.5, dtype=np.float32)
-    rehearsal = TeacherRehearsal(obs, actions, TeacherConfig("cruise", rehearsal=50), seed=0)
-    from stable_baselines3.common.logger import configure
-    model.set_logger(configure(None, []))
-    rehearsal.init_callback(model)
-    rehearsal.on_training_start({}, {})
-    rehearsal.on_rollout_end()
-    first = rehearsal.last_loss
+    rehearsal = TeacherRehearsal(model.policy, obs, actions,
+                                 TeacherConfig("cruise", rehearsal=50), seed=0)
+    first = rehearsal.step()
     for _ in range(5):
-        rehearsal.on_rollout_end()
-    assert rehearsal.last_loss < 0.1 * first
+        last = rehearsal.step()
+    assert last < 0.1 * first
 
 
 def test_a_resumed_teacher_run_rehearses_again(tmp_path):
