@@ -18,7 +18,7 @@ from tyrewear_gym.envs import (
     core,
     make_config,
 )
-from tyrewear_gym.envs.config import PARALLEL_MIN_CARS
+from tyrewear_gym.envs.config import PARALLEL_MIN_CARS, Randomisation
 
 
 def test_car_row_constants_name_the_rows_of_the_buffer():
@@ -147,3 +147,40 @@ def test_a_forked_child_steps_on_threads_of_its_own():
 def _step_and_hash(env):
     env.step(np.full((4, 2), 0.5))
     return env.batch.obs.tobytes()
+
+
+def _state(batch: core.CarBatch) -> list[np.ndarray]:
+    """Every buffer of the batch, copied."""
+    return [b.copy() for b in (*batch.state.buffers, batch.outputs.buffer, batch._cars,
+                               batch._tyre_rows, batch.obs, batch.terms)]
+
+
+def test_resetting_cars_together_is_resetting_them_one_by_one():
+    # Every randomised quantity on (rolling starts too): a reset of several cars at once draws
+    # from each car's generator as a reset of that car alone does, and gives the same state.
+    cfg = make_config("country", air_temperature=(270.0, 310.0), randomisation=Randomisation(
+        payload=(0.0, 300.0), initial_tyre_temperature=(280.0, 300.0), road_friction=(0.7, 1.0),
+        initial_speed=(5.0, 25.0), standing_starts=0.3))
+    together, alone = core.CarBatch(5, cfg), core.CarBatch(5, cfg)
+    for batch in (together, alone):
+        batch.step(np.tile([0.5, 0.01], (5, 1)))
+    rngs = [np.random.default_rng(i) for i in range(5)]
+    together.reset(np.array([4, 1, 2]), rngs)
+    rngs = [np.random.default_rng(i) for i in range(5)]
+    for i in (4, 1, 2):
+        alone.reset(np.array([i]), rngs)
+    for a, b in zip(_state(together), _state(alone), strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert len({float(t) for t in together.t_air[[1, 2, 4]]}) == 3  # each drew its own
+
+
+def test_tyre_life_is_inf_after_a_reset_and_finite_once_worn():
+    batch = core.CarBatch(2, make_config("country"))
+    batch.reset(np.arange(2), [np.random.default_rng(i) for i in range(2)])
+    assert np.isinf(batch.tyre_life_km).all() and np.isinf(batch.tyre_life_now_km).all()
+    for _ in range(30):
+        batch.step(np.tile([0.6, 0.0], (2, 1)))
+    life = batch.tyre_life()
+    assert np.isfinite(life.km).all() and np.isfinite(life.now_km).all()
+    batch.reset(np.array([1]), [np.random.default_rng(i) for i in range(2)])
+    assert np.isfinite(batch.tyre_life_km[0]).all() and np.isinf(batch.tyre_life_km[1]).all()

@@ -16,7 +16,7 @@ from tyrewear_gym.vehicle import state as vs
 def test_the_packed_constants_unpack_to_the_configs_own(kwargs):
     cfg = make_config(**kwargs)
     batch = core.CarBatch(2, cfg)
-    rec = core._unpack_step_records(batch._consts)
+    rec = core.unpack_step_records(batch._consts)
     assert rec.vehicle == cfg.vehicle.consts()
     assert rec.tyre == cfg.tyre.consts()
     assert rec.reward == cfg.reward.consts()

@@ -101,6 +101,21 @@ def test_non_finite_point_rejected():
         project_point(ROUTES["oval"].arrays, math.nan, 0.0, 0)
 
 
+@pytest.mark.parametrize("name", ["oval", "country"])
+def test_a_station_that_is_not_finite_samples_nan(name):
+    """The sampling kernel does not raise (the step's samples would pay for it) and reads no
+    table entry it should not: a NaN station gives NaN; an infinite one clamps to an open
+    route's end and is NaN on a loop, where it has no place."""
+    route = ROUTES[name]
+    assert all(math.isnan(v) for v in sample_profile(route.arrays, math.nan))
+    for s, end in ((math.inf, route.length), (-math.inf, 0.0)):
+        sample = sample_profile(route.arrays, s)
+        if route.closed:
+            assert all(math.isnan(v) for v in sample)
+        else:
+            assert sample == sample_profile(route.arrays, end)
+
+
 @pytest.mark.parametrize("name", ["oval", "city"])
 def test_batch_agrees_with_scalar(name):
     route = ROUTES[name]

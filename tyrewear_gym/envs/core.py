@@ -86,12 +86,12 @@ class Cars(NamedTuple):
 
 (C_TIME, C_PROGRESS, C_S_LOCAL, C_OFFSET, C_HEADING_ERROR, C_MASS, C_T_AIR, C_ROAD_FACTOR,
  C_SURFACE, C_GRADE, C_ODOMETER, C_REWARD, C_U0, C_U1) = range(len(Cars._fields))
-# Rows of the (3, n) flags buffer and of the (4, n, 4) per-tyre buffer: the wear rate over the
-# last step, the wear before it, the life projected from the episode's wear so far and from the
-# last step's rate.
+# Rows of the (3, n) flags buffer and of the (2, n, 4) per-tyre buffer: the wear rate over the
+# last step and the wear before it (from which, and the state, the tyre life is projected when
+# it is asked for: :func:`tyre_life_kernel`).
 _F_TERMINATED, _F_TRUNCATED, _F_SUCCESS = range(3)
-_R_WEAR_RATE, _R_WEAR_BEFORE, _R_LIFE, _R_LIFE_NOW = range(4)
-_N_TYRE_ROWS = 4
+_R_WEAR_RATE, _R_WEAR_BEFORE = range(2)
+_N_TYRE_ROWS = 2
 
 
 @kernel_inline
@@ -161,7 +161,7 @@ STEP_RECORDS = PackedRecords(
     reward=RewardWeights().consts(),
     rules=RulesConsts(1.0, 1.0, 1.0),
 )
-_unpack_step_records = STEP_RECORDS.unpack
+unpack_step_records = STEP_RECORDS.unpack
 
 
 #: ``@kernel`` that releases the GIL: for the step, which threads run on parts of a batch.
@@ -200,7 +200,7 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
     for k in range(actions.size):
         if not math.isfinite(actions.flat[k]):
             return k
-    records = _unpack_step_records(consts)
+    records = unpack_step_records(consts)
     st, c, tc, rw = records.step, records.vehicle, records.tyre, records.reward
     ru = records.rules
     mode, action_scale_0, action_scale_1 = st.mode, st.action_scale_0, st.action_scale_1
@@ -230,7 +230,7 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
         cars[C_PROGRESS, i] += ds
         cars[C_TIME, i] += control_period
 
-        step_distance = max(abs(scalars[vs.S_VX, i]), WEAR_RATE_MIN_SPEED) * control_period
+        step_distance = _step_distance(scalars[vs.S_VX, i], control_period)
         cars[C_ODOMETER, i] += step_distance
         worn = 0.0
         over = 0.0
@@ -239,8 +239,6 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
             dq = wear - tyre_rows[_R_WEAR_BEFORE, i, w]
             worn += dq
             tyre_rows[_R_WEAR_RATE, i, w] = dq * MM3_PER_M3 * M_PER_KM / step_distance
-            tyre_rows[_R_LIFE, i, w] = _life_km(wear, wear / cars[C_ODOMETER, i], tc)
-            tyre_rows[_R_LIFE_NOW, i, w] = _life_km(wear, dq / step_distance, tc)
             over += max(wheels[vs.W_TEMPERATURE, i, w] - rw.temperature_threshold, 0.0)
         # The road under the car now: its limit prices this step, its friction and grade are
         # what the next step drives on.
@@ -275,12 +273,48 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
     return -1
 
 
+@kernel_inline
+def _step_distance(vx, control_period):
+    """The distance a step's wear per km is taken over, m: the speed at its end (at least
+    :data:`WEAR_RATE_MIN_SPEED`) times the control period."""
+    return max(abs(vx), WEAR_RATE_MIN_SPEED) * control_period
+
+
 @kernel
 def _life_km(wear, rate, tc):
     """Projected distance to the tread limit, km, at ``rate`` m^3 per m (inf if not wearing)."""
     if rate > 0.0:
         return projected_life_kernel(tread_depth_kernel(wear, tc), rate, tc) / M_PER_KM
     return np.inf
+
+
+#: The tyre life one wheel's wear projects, km: ``km`` at this episode's wear per km so far,
+#: ``now_km`` at the last step's; inf where the tyre has not worn (a fresh episode).
+TyreLife = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples natively
+    "TyreLife", ["km", "now_km"], module=__name__)
+
+
+@kernel_inline
+def wheel_life(i, w, scalars, wheels, cars, tyre_rows, tc, control_period):
+    """Car ``i``'s wheel ``w``'s :data:`TyreLife` after its last step or reset, from the state
+    the step left (the wear, the wear before the step, the odometer and the speed): derived
+    where it is asked for rather than in every step, which only the info reads it from."""
+    wear = wheels[vs.W_WEAR, i, w]
+    dq = wear - tyre_rows[_R_WEAR_BEFORE, i, w]
+    step_distance = _step_distance(scalars[vs.S_VX, i], control_period)
+    return TyreLife(_life_km(wear, wear / cars[C_ODOMETER, i], tc),
+                    _life_km(wear, dq / step_distance, tc))
+
+
+@kernel
+def tyre_life_kernel(scalars, wheels, cars, tyre_rows, consts, km, now_km):
+    """Every car's :data:`TyreLife` into ``km`` and ``now_km`` (n, 4)."""
+    records = unpack_step_records(consts)
+    tc, control_period = records.tyre, records.step.control_period
+    for i in range(km.shape[0]):
+        for w in range(N_WHEELS):
+            life = wheel_life(i, w, scalars, wheels, cars, tyre_rows, tc, control_period)
+            km[i, w], now_km[i, w] = life.km, life.now_km
 
 
 def available_cores() -> int:
@@ -333,7 +367,8 @@ class CarBatch:
     (``time``, ``progress``, ``mass``, ``t_air``, ...), ``terminated``, ``truncated``,
     ``success``, ``wear_rate`` (mm^3/km over the last step, (n, 4)), ``tyre_life_km`` (the
     distance to the tread limit projected from this episode's wear per km so far, km, inf
-    before any wear, (n, 4)), ``tyre_life_now_km`` (the same at the last step's rate),
+    before any wear, (n, 4)), ``tyre_life_now_km`` (the same at the last step's rate; both
+    derived on demand, :meth:`tyre_life`),
     ``obs`` and ``terms`` (reward terms, columns :data:`REWARD_TERMS`).
     """
 
@@ -387,11 +422,26 @@ class CarBatch:
             self.hint, self.obs, self.terms, self._consts, self._route_t[0])
         self.terminated, self.truncated, self.success = self._flags
         self.wear_rate = self._tyre_rows[_R_WEAR_RATE]
-        self.tyre_life_km = self._tyre_rows[_R_LIFE]
-        self.tyre_life_now_km = self._tyre_rows[_R_LIFE_NOW]
 
-    _VIEWS = ("cars", "terminated", "truncated", "success", "wear_rate", "tyre_life_km",
-              "tyre_life_now_km", "_step_args")
+    _VIEWS = ("cars", "terminated", "truncated", "success", "wear_rate", "_step_args")
+
+    def tyre_life(self) -> TyreLife:
+        """Every car's projected tyre life, km, (n, 4) arrays (fresh copies): ``km`` at this
+        episode's wear per km so far, ``now_km`` at the last step's (:data:`TyreLife`)."""
+        km, now_km = np.empty((self.n, N_WHEELS)), np.empty((self.n, N_WHEELS))
+        scalars, wheels = self.state.buffers
+        tyre_life_kernel(scalars, wheels, self._cars, self._tyre_rows, self._consts, km, now_km)
+        return TyreLife(km, now_km)
+
+    @property
+    def tyre_life_km(self) -> np.ndarray:
+        """:attr:`TyreLife.km` of :meth:`tyre_life`, (n, 4)."""
+        return self.tyre_life().km
+
+    @property
+    def tyre_life_now_km(self) -> np.ndarray:
+        """:attr:`TyreLife.now_km` of :meth:`tyre_life`, (n, 4)."""
+        return self.tyre_life().now_km
 
     def __getstate__(self) -> dict:
         # Pickle the buffers only: pickled views would come back as unlinked copies.
@@ -415,35 +465,40 @@ class CarBatch:
         x0, y0, h0 = cfg.route.pose_at(0.0)
         idx = np.asarray(index, dtype=np.int64)
         scalars, wheels = self.state.buffers
-        for i in idx:
+        count = len(idx)
+        t_air, payload = np.empty(count), np.zeros(count)
+        t_tyre, friction = np.full(count, vp.tyre.t_cold), np.ones(count)
+        speed = np.full(count, float(cfg.initial_speed))
+        for k, i in enumerate(idx):
             rng = rngs[i]
             # Every quantity is drawn in a fixed order, randomised or not, so that turning
             # one on does not shift the others' draws.
-            t_air = rng.uniform(*cfg.air_temperature)
-            payload = rng.uniform(*rnd.payload) if rnd.payload else 0.0
-            t_tyre = (rng.uniform(*rnd.initial_tyre_temperature)
-                      if rnd.initial_tyre_temperature else vp.tyre.t_cold)
-            friction = rng.uniform(*rnd.road_friction) if rnd.road_friction else 1.0
+            t_air[k] = rng.uniform(*cfg.air_temperature)
+            if rnd.payload:
+                payload[k] = rng.uniform(*rnd.payload)
+            if rnd.initial_tyre_temperature:
+                t_tyre[k] = rng.uniform(*rnd.initial_tyre_temperature)
+            if rnd.road_friction:
+                friction[k] = rng.uniform(*rnd.road_friction)
             # Drawn last: older seeds keep every other draw.
-            speed = cfg.initial_speed
             if rnd.initial_speed:
                 rolling = rng.uniform(*rnd.initial_speed)
                 if not (rnd.standing_starts and rng.uniform() < rnd.standing_starts):
-                    speed = rolling
-            fresh_s, fresh_w = initial_state(1, vp, speed=speed, x=x0, y=y0, yaw=h0,
+                    speed[k] = rolling
+        if count:
+            # One fresh state for all of them (a state per car cost most of a reset).
+            fresh_s, fresh_w = initial_state(count, vp, speed=speed, x=x0, y=y0, yaw=h0,
                                              tyre_temperature=t_tyre).buffers
-            scalars[:, i] = fresh_s[:, 0]
-            wheels[:, i] = fresh_w[:, 0]
-            cars.mass[i] = vp.mass + payload
-            cars.t_air[i] = t_air
-            cars.road_factor[i] = friction
+            scalars[:, idx] = fresh_s
+            wheels[:, idx] = fresh_w
+        cars.mass[idx] = vp.mass + payload
+        cars.t_air[idx] = t_air
+        cars.road_factor[idx] = friction
         for name in ("time", "progress", "s_local", "offset", "heading_error", "odometer",
                      "reward", "u0", "u1"):
             getattr(cars, name)[idx] = 0.0
         self.hint[idx] = 0  # the start of the route: a local search finds the car
         self._tyre_rows[:, idx] = 0.0
-        self.tyre_life_km[idx] = np.inf
-        self.tyre_life_now_km[idx] = np.inf
         self.terms[idx] = 0.0
         self._flags[:, idx] = False
         self.outputs.buffer[:, idx] = 0.0

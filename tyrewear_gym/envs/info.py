@@ -23,8 +23,6 @@ from .core import (
     _F_SUCCESS,
     _F_TERMINATED,
     _F_TRUNCATED,
-    _R_LIFE,
-    _R_LIFE_NOW,
     _R_WEAR_RATE,
     C_GRADE,
     C_OFFSET,
@@ -36,6 +34,8 @@ from .core import (
     REWARD_TERMS,
     CarBatch,
     env_step_kernel,
+    unpack_step_records,
+    wheel_life,
 )
 
 #: The info's per-tyre entries (arrays of 4), then its per-car entries (floats), each in its
@@ -86,8 +86,11 @@ _V_SUCCESS, _V_REWARD, _V_TERMINATED, _V_TRUNCATED = (
 
 
 @kernel_inline
-def _fill_info_block(i, scalars, wheels, outputs, cars, flags, tyre_rows, terms, block):
-    """Car ``i``'s info block (:data:`INFO_BLOCK`) from the batch's buffers."""
+def _fill_info_block(i, scalars, wheels, outputs, cars, flags, tyre_rows, terms, consts, block):
+    """Car ``i``'s info block (:data:`INFO_BLOCK`) from the batch's buffers and its step's
+    constants (:data:`~.core.STEP_RECORDS`, for the tyre life)."""
+    records = unpack_step_records(consts)
+    tc, control_period = records.tyre, records.step.control_period
     for w in range(N_WHEELS):
         block[_B_TEMPERATURE + w] = wheels[vs.W_TEMPERATURE, i, w]
         block[_B_CARCASS + w] = wheels[vs.W_CARCASS_TEMPERATURE, i, w]
@@ -99,8 +102,9 @@ def _fill_info_block(i, scalars, wheels, outputs, cars, flags, tyre_rows, terms,
         block[_B_FZ + w] = outputs[vs.O_FZ, i, w]
         block[_B_WEAR + w] = wheels[vs.W_WEAR, i, w] * MM3_PER_M3
         block[_B_WEAR_RATE + w] = tyre_rows[_R_WEAR_RATE, i, w]
-        block[_B_LIFE + w] = tyre_rows[_R_LIFE, i, w]
-        block[_B_LIFE_NOW + w] = tyre_rows[_R_LIFE_NOW, i, w]
+        life = wheel_life(i, w, scalars, wheels, cars, tyre_rows, tc, control_period)
+        block[_B_LIFE + w] = life.km
+        block[_B_LIFE_NOW + w] = life.now_km
     block[_B_DISTANCE] = cars[C_PROGRESS, i]
     block[_B_SPEED] = scalars[vs.S_VX, i]
     block[_B_TIME] = cars[C_TIME, i]
@@ -117,9 +121,9 @@ def _fill_info_block(i, scalars, wheels, outputs, cars, flags, tyre_rows, terms,
 
 
 @kernel
-def info_block_kernel(i, scalars, wheels, outputs, cars, flags, tyre_rows, terms, block):
+def info_block_kernel(i, scalars, wheels, outputs, cars, flags, tyre_rows, terms, consts, block):
     """Fill ``block`` with car ``i``'s info block."""
-    _fill_info_block(i, scalars, wheels, outputs, cars, flags, tyre_rows, terms, block)
+    _fill_info_block(i, scalars, wheels, outputs, cars, flags, tyre_rows, terms, consts, block)
 
 
 @kernel
@@ -133,7 +137,8 @@ def single_step_kernel(action, scalars, wheels, outputs, cars, flags, tyre_rows,
     bad = env_step_kernel(0, 1, actions, scalars, wheels, outputs, cars, flags, tyre_rows, hint,
                           obs, terms, consts, route_table)
     if bad < 0:
-        _fill_info_block(0, scalars, wheels, outputs, cars, flags, tyre_rows, terms, block)
+        _fill_info_block(0, scalars, wheels, outputs, cars, flags, tyre_rows, terms, consts,
+                         block)
     return bad
 
 
@@ -173,48 +178,43 @@ def single_info(batch: CarBatch, i: int = 0) -> dict[str, Any]:
     block = np.empty(INFO_BLOCK_SIZE)
     scalars, wheels = batch.state.buffers
     info_block_kernel(i, scalars, wheels, batch.outputs.buffer, batch._cars, batch._flags,
-                      batch._tyre_rows, batch.terms, block)
+                      batch._tyre_rows, batch.terms, batch._consts, block)
     return info_from_block(block)[3]
 
 
-def _info(scalars: np.ndarray, wheels: np.ndarray, outputs: np.ndarray, cars: np.ndarray,
-          wear_rate: np.ndarray, life: np.ndarray, life_now: np.ndarray,
-          reward_terms: dict[str, Any], success: np.ndarray) -> dict[str, Any]:
-    """The info from every car's copied rows, (n,) or (n, 4) each. ``reward_terms`` maps each
-    of :data:`REWARD_TERMS` to its values."""
-    return {
-        "distance": cars[C_PROGRESS],
-        "speed": scalars[vs.S_VX],
-        "time": cars[C_TIME],
-        "temperature": wheels[vs.W_TEMPERATURE],
-        "carcass_temperature": wheels[vs.W_CARCASS_TEMPERATURE],
-        "pressure": wheels[vs.W_PRESSURE],
-        "slip_ratio": outputs[vs.O_KAPPA],
-        "slip_angle": outputs[vs.O_ALPHA],
-        "fx": outputs[vs.O_FX],
-        "fy": outputs[vs.O_FY],
-        "fz": outputs[vs.O_FZ],
-        "wear_mm3": wheels[vs.W_WEAR] * MM3_PER_M3,
-        "wear_rate_mm3_per_km": wear_rate,
-        "tyre_life_km": life,
-        "tyre_life_now_km": life_now,
-        "lateral_offset": cars[C_OFFSET],
-        "grade": cars[C_GRADE],
-        "energy_J": scalars[vs.S_DRIVE_ENERGY],
-        "air_temperature": cars[C_T_AIR],
-        "reward_terms": reward_terms,
-        "is_success": success,
-    }
-
-
 def vector_info(batch: CarBatch) -> dict[str, Any]:
-    """Gymnasium's vector convention: each key an array over cars plus a ``_key`` mask."""
+    """Gymnasium's vector convention: each key an array over cars plus a ``_key`` mask.
+
+    Each entry is a fresh copy of the one row of the batch's buffers it reads (copying whole
+    buffers, most of whose rows the info does not show, cost most of its time).
+    """
     scalars, wheels = batch.state.buffers
+    outputs, cars = batch.outputs.buffer, batch._cars
     terms = batch.terms.copy()
-    info = _info(scalars.copy(), wheels.copy(), batch.outputs.buffer.copy(),
-                 batch._cars.copy(), batch.wear_rate.copy(), batch.tyre_life_km.copy(),
-                 batch.tyre_life_now_km.copy(),
-                 {name: terms[:, j] for j, name in enumerate(REWARD_TERMS)}, batch.success.copy())
+    life = batch.tyre_life()
+    info = {
+        "distance": cars[C_PROGRESS].copy(),
+        "speed": scalars[vs.S_VX].copy(),
+        "time": cars[C_TIME].copy(),
+        "temperature": wheels[vs.W_TEMPERATURE].copy(),
+        "carcass_temperature": wheels[vs.W_CARCASS_TEMPERATURE].copy(),
+        "pressure": wheels[vs.W_PRESSURE].copy(),
+        "slip_ratio": outputs[vs.O_KAPPA].copy(),
+        "slip_angle": outputs[vs.O_ALPHA].copy(),
+        "fx": outputs[vs.O_FX].copy(),
+        "fy": outputs[vs.O_FY].copy(),
+        "fz": outputs[vs.O_FZ].copy(),
+        "wear_mm3": wheels[vs.W_WEAR] * MM3_PER_M3,
+        "wear_rate_mm3_per_km": batch.wear_rate.copy(),
+        "tyre_life_km": life.km,
+        "tyre_life_now_km": life.now_km,
+        "lateral_offset": cars[C_OFFSET].copy(),
+        "grade": cars[C_GRADE].copy(),
+        "energy_J": scalars[vs.S_DRIVE_ENERGY].copy(),
+        "air_temperature": cars[C_T_AIR].copy(),
+        "reward_terms": {name: terms[:, j] for j, name in enumerate(REWARD_TERMS)},
+        "is_success": batch.success.copy(),
+    }
     mask = np.ones(batch.n, dtype=bool)
     out: dict[str, Any] = {}
     for key, value in info.items():

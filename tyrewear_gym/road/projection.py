@@ -84,14 +84,20 @@ def wrap_angle(angle: float) -> float:
 
 @kernel
 def _locate(ra, s):
-    """Sample interval and fraction in [0, 1] of ``s`` (m), wrapped or clamped."""
-    if not math.isfinite(s):
-        raise ValueError("road kernel: s must be finite")
+    """Sample interval and fraction in [0, 1] of ``s`` (m), wrapped or clamped.
+
+    A ``s`` that is not finite gives interval 0 and a NaN fraction, so that what is sampled
+    there is NaN too. It does not raise: a raise inside this kernel made every sample of the
+    environment's step five times slower. The Python methods of
+    :class:`~tyrewear_gym.road.route.Route` refuse such an ``s``.
+    """
     if ra.closed:
         s = s % ra.length
     else:
         s = min(max(s, 0.0), ra.length)
     u = s / ra.ds
+    if not u >= 0.0:  # NaN: int() of it is undefined
+        return 0, math.nan
     i = min(int(u), ra.table.shape[1] - 2)
     return i, min(max(u - i, 0.0), 1.0)
 
