@@ -18,6 +18,7 @@ import yaml
 from tyrewear_gym.road import list_routes
 
 from .config import ALGORITHMS, ConfigError, TrainConfig, merged, parse_key_values
+from .routes import RANDOM_ROUTE
 from .teacher import TEACHERS
 
 #: train.py's flags that --resume may repeat only with the run's own value: (flag, field).
@@ -73,8 +74,9 @@ def _train_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--algo", choices=sorted(ALGORITHMS), default=None,
                    help=f"algorithm (default {d.algo})")
-    p.add_argument("--route", choices=list_routes(), default=None,
-                   help=f"training route (default {d.route})")
+    p.add_argument("--route", choices=[*list_routes(), RANDOM_ROUTE], default=None,
+                   help=f"training route (default {d.route}; {RANDOM_ROUTE}: every episode a "
+                   "road of its own, with --vec-env dummy)")
     p.add_argument("--timesteps", type=int, default=None,
                    help="env steps, all cars together (default: the hyperparameter file's)")
     p.add_argument("--n-envs", type=int, default=None, help="parallel cars (default: the "
@@ -170,7 +172,6 @@ def train_main(argv: Sequence[str] | None = None) -> int:
 
 # ---------------------------------------------------------------------------------------------
 def _evaluate_parser() -> argparse.ArgumentParser:
-    from .evaluation import RANDOM_ROUTE
     from .optimum import FrontSettings
 
     d = FrontSettings()
@@ -180,7 +181,9 @@ def _evaluate_parser() -> argparse.ArgumentParser:
         "and air as driven in the env.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--agents", nargs="+", default=["cruise", "eco"],
-                   help="cruise, eco, random or paths to model.zip files")
+                   help="cruise, eco, random, planner (each episode's optimum at the reward's "
+                   "price of a second, on the --front-ds/--front-dv grid) or paths to "
+                   "model.zip files")
     p.add_argument("--route", choices=[*list_routes(), RANDOM_ROUTE], default="country",
                    help=f"{RANDOM_ROUTE}: episode k on random_route(seed + k)")
     p.add_argument("--episodes", type=int, default=10)
@@ -283,7 +286,7 @@ def evaluate_main(argv: Sequence[str] | None = None) -> int:
             label = agent_label(name)
             while label in agents:
                 label += "'"
-            agents[label] = make_agent(name, seed=args.seed)
+            agents[label] = make_agent(name, seed=args.seed, settings=settings)
         if args.profile is not None:
             if args.route == RANDOM_ROUTE:
                 raise ConfigError(f"--profile {args.profile}: a profile is of one route, not "

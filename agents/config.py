@@ -29,6 +29,7 @@ from tyrewear_gym.checks import integer, optional
 from tyrewear_gym.envs import make_config
 from tyrewear_gym.road import list_routes
 
+from .routes import RANDOM_ROUTE, concrete_route
 from .teacher import TEACHERS
 from .vec_env import VEC_ENV_KINDS
 from .wrappers import ResidualConfig
@@ -445,12 +446,18 @@ class TrainConfig:
             raise ConfigError(f"unknown algorithm {self.algo!r}; known: {', '.join(ALGORITHMS)}")
         for name in ("route", "eval_route"):
             value = getattr(self, name)
-            if value is not None and value not in list_routes() and not (
+            if value is not None and value not in (*list_routes(), RANDOM_ROUTE) and not (
                     str(value).endswith(".json") and Path(value).is_file()):
-                raise ConfigError(f"unknown {name} {value!r}; known: {', '.join(list_routes())}"
-                                  " or a .json route file")
+                raise ConfigError(f"unknown {name} {value!r}; known: {', '.join(list_routes())},"
+                                  f" {RANDOM_ROUTE!r} (every episode a road of its own) or a "
+                                  ".json route file")
         if self.vec_env not in VEC_ENV_KINDS:
             raise ConfigError(f"vec_env={self.vec_env!r}: expected one of {list(VEC_ENV_KINDS)}")
+        for name in ("route", "eval_route"):
+            if getattr(self, name) == RANDOM_ROUTE and self.vec_env == "batched":
+                raise ConfigError(f"{name}={RANDOM_ROUTE!r} with vec_env='batched': every "
+                                  "episode drives a road of its own, and a batch's cars share "
+                                  "one; pass --vec-env dummy (or subproc)")
         try:
             for name in ("timesteps", "n_envs"):
                 optional(integer)(name, getattr(self, name), ge=1)
@@ -470,10 +477,14 @@ class TrainConfig:
                 raise ConfigError(f"teacher={self.teacher!r}: a teacher starts a policy that "
                                   "drives alone; pass --no-residual (the residual policy "
                                   "already has CruiseController inside it)")
+            if self.route == RANDOM_ROUTE:
+                raise ConfigError(f"teacher={self.teacher!r} with route={RANDOM_ROUTE!r}: the "
+                                  "teacher's demonstrations are driven on one road, the run's; "
+                                  "expected a named route or a .json route file")
         if "route" in self.env_kwargs:
             raise ConfigError("env_kwargs: set the route with --route, not route=")
         try:  # the environment's own validation, now rather than after the networks are built
-            make_config(route=self.route, **self.env_kwargs)
+            make_config(route=concrete_route(self.route), **self.env_kwargs)
         except (TypeError, ValueError) as exc:
             raise ConfigError(f"env_kwargs: {exc}") from None
 

@@ -35,18 +35,28 @@ from tyrewear_gym.vehicle import WHEEL_LABELS
 
 from .artefact import CONFIG_ENTRY, VECNORMALIZE_ENTRY, read_embedded
 from .config import ALGORITHMS, Hyperparams, parse_hyperparams
-from .optimum import DrivenFront, FrontUnavailable, Gap, OptimumFronts, profile_controller
+from .optimum import (
+    DrivenFront,
+    FrontSettings,
+    FrontUnavailable,
+    Gap,
+    OptimumFronts,
+    Planner,
+    profile_controller,
+)
+from .routes import RANDOM_ROUTE
 from .wrappers import residual_action
 
-#: Agent names evaluate.py understands besides model paths.
-BUILTIN_AGENTS: tuple[str, ...] = ("cruise", "eco", "random")
-#: The route name that gives every episode its own random route (``random_route(seed)``).
-RANDOM_ROUTE = "random"
+#: Agent names evaluate.py understands besides model paths (``planner``: the optimum at the
+#: reward's price of a second, solved for each episode, :class:`~agents.optimum.Planner`).
+BUILTIN_AGENTS: tuple[str, ...] = ("cruise", "eco", "random", "planner")
 J_PER_KJ = 1e3
 
 
 class Agent(Protocol):
-    """Anything with SB3's ``predict``."""
+    """Anything with SB3's ``predict``. An agent that also has ``start_episode(env)`` is
+    handed the environment after each reset, before its first action (a planner solving the
+    episode's road, car and air)."""
 
     def predict(self, observation: np.ndarray, state: Any = None,
                 episode_start: np.ndarray | None = None,
@@ -183,8 +193,11 @@ def load_trained_agent(path: str | Path) -> TrainedAgent:
     return TrainedAgent(model, obs_rms, clip_obs, eps, hp, model_path)
 
 
-def make_agent(name: str, seed: int = 0) -> Agent:
-    """``cruise``, ``eco``, ``random`` or a path to a model.zip."""
+def make_agent(name: str, seed: int = 0, settings: FrontSettings | None = None) -> Agent:
+    """``cruise``, ``eco``, ``random``, ``planner`` (its optimiser's grid from ``settings``)
+    or a path to a model.zip."""
+    if name == "planner":
+        return Planner(settings)
     if name == "cruise":
         return CruiseController()
     if name == "eco":
@@ -278,6 +291,9 @@ def run_episode(agent: Agent, env: gym.Env, seed: int, record_frames: bool = Fal
                 options: Mapping[str, Any] | None = None) -> Episode:
     """One deterministic episode of ``agent`` from ``env.reset(seed=seed, options=options)``."""
     obs, info = env.reset(seed=seed, options=dict(options) if options else None)
+    start_episode = getattr(agent, "start_episode", None)
+    if start_episode is not None:
+        start_episode(env)
     base = env.unwrapped
     payload = float(base.batch.cars.mass[0]) - base.config.vehicle.mass
     conditions = {"seed": seed, "route": base.config.route.name, "payload_kg": payload,

@@ -40,6 +40,7 @@ import numpy as np
 
 from tyrewear_gym.checks import check_fields, field, integer, number
 from tyrewear_gym.drivers import ProfileController
+from tyrewear_gym.envs import RewardWeights
 from tyrewear_gym.physics.constants import M_PER_KM
 from tyrewear_gym.road import Route
 from tyrewear_gym.studies.speed_profile import DEFAULT_DS_M, DEFAULT_DV_MPS, SpeedProfile
@@ -296,6 +297,55 @@ def profile_controller(profile: SpeedProfile, finish_distance_m: float) -> Profi
                              finish_distance=finish_distance_m)
 
 
+def reward_time_weight(reward: RewardWeights) -> float:
+    """The reward's price of a second of trip time in tread, mm^3/s (``time / wear``): the
+    time weight whose optimum maximises the reward's progress, time and wear terms."""
+    if not reward.wear > 0:
+        raise FrontUnavailable(f"reward.wear={reward.wear!r}: wear must be priced (> 0) to "
+                               "know what a second is worth")
+    return reward.time / reward.wear
+
+
+class Planner:
+    """ProfileController on each episode's wear-optimal profile at the reward's own price of a
+    second (:func:`reward_time_weight`), solved for the episode's route, car, air and tyres.
+
+    It is the reference a learnt driver's return is measured against: the optimiser's answer to
+    the reward's own trade of time against wear (its speeding, temperature and road-edge terms
+    aside, which the optimum keeps at zero by driving within the limits). Its quasi-steady
+    model is not the environment (:mod:`agents.optimum`), so it is a strong driver, not a bound.
+    Each episode costs one solve, at ``settings``' grid.
+    """
+
+    def __init__(self, settings: FrontSettings | None = None) -> None:
+        self.settings = settings if settings is not None else FrontSettings()
+        self._controller: ProfileController | None = None
+        self._profiles: dict[Conditions, SpeedProfile] = {}
+
+    def start_episode(self, env: gym.Env) -> None:
+        """Solve the optimum of the episode ``env`` was just reset to (the same conditions are
+        solved once)."""
+        conditions = Conditions.from_env(env)
+        profile = self._profiles.get(conditions)
+        if profile is None:
+            weight = reward_time_weight(env.unwrapped.config.reward)
+            try:
+                profile = conditions.problem(self.settings).optimise(None, weight)
+            except FrontUnavailable:
+                raise
+            except ValueError as exc:
+                raise FrontUnavailable(f"route {conditions.route.name!r}: {exc}") from None
+            self._profiles[conditions] = profile
+        self._controller = profile_controller(profile, conditions.finish_distance_m)
+
+    def predict(self, obs: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        if self._controller is None:
+            raise RuntimeError("Planner.predict before start_episode: it plans each episode "
+                               "from the environment's reset")
+        return self._controller.predict(obs, state, episode_start, deterministic)
+
+
 class _Builder:
     """The growing front of one :class:`Conditions`."""
 
@@ -465,4 +515,5 @@ class OptimumFronts:
 
 
 __all__ = ["Conditions", "DrivenFront", "DrivenPoint", "FrontSettings", "FrontUnavailable",
-           "Gap", "OptimumFronts", "drive", "nondominated", "profile_controller"]
+           "Gap", "OptimumFronts", "Planner", "drive", "nondominated", "profile_controller",
+           "reward_time_weight"]

@@ -59,7 +59,7 @@ from tyrewear_gym.drivers import CruiseController, EcoController
 from tyrewear_gym.envs import EnvConfig
 from tyrewear_gym.studies.speed_profile import optimal_speed_profile
 
-from .optimum import profile_controller
+from .optimum import FrontUnavailable, profile_controller, reward_time_weight
 from .vec_env import BatchedVecEnv
 
 #: The teachers ``--teacher`` accepts.
@@ -153,11 +153,10 @@ Policy = Callable[[np.ndarray], np.ndarray]
 def optimum_speed_time_weight(config: EnvConfig) -> float:
     """The reward's price of a second of trip time in tread, mm^3/s: what the optimum the
     ``optimum`` teacher drives is solved for."""
-    w = config.reward
-    if not w.wear > 0:
-        raise TeacherError(f"reward.wear={w.wear!r}: the optimum teacher needs wear priced "
-                           "(> 0) to know what a second is worth")
-    return w.time / w.wear
+    try:
+        return reward_time_weight(config.reward)
+    except FrontUnavailable as exc:
+        raise TeacherError(f"the optimum teacher: {exc}") from None
 
 
 def make_teacher(name: str, config: EnvConfig) -> Policy:

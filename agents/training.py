@@ -53,6 +53,7 @@ from .config import (
     parse_hyperparams,
     run_env_kwargs,
 )
+from .routes import RANDOM_ROUTE, concrete_route
 from .teacher import TeacherCallback, TeacherConfig
 from .vec_env import make_vec_env
 from .wrappers import ResidualVecEnv
@@ -167,10 +168,11 @@ def versions() -> dict[str, str]:
 
 
 def _resolved_env(cfg: TrainConfig, hp: Hyperparams) -> dict[str, Any]:
-    env = make_config(route=cfg.route, **run_env_kwargs(cfg, hp))
+    env = make_config(route=concrete_route(cfg.route), **run_env_kwargs(cfg, hp))
     return {"reward": dataclasses.asdict(env.reward),
             "randomisation": dataclasses.asdict(env.randomisation),
-            "episode_time_limit_s": env.episode_time_limit,
+            # Derived from the route: each random road has its own.
+            "episode_time_limit_s": None if cfg.route == RANDOM_ROUTE else env.episode_time_limit,
             "finish_distance_m": env.finish_distance, "control_period_s": env.control_period,
             "initial_speed_mps": env.initial_speed, "action_mode": env.action_mode.value}
 

@@ -37,6 +37,8 @@ from tyrewear_gym.checks import integer
 from tyrewear_gym.envs import CarBatch, EnvConfig, TyreWearVectorEnv
 from tyrewear_gym.physics.constants import M_PER_KM
 
+from .routes import RANDOM_ROUTE, RandomRoutes, training_route
+
 #: Vector-environment kinds of :func:`make_vec_env`.
 VEC_ENV_KINDS: tuple[str, ...] = ("batched", "dummy", "subproc")
 #: Distance below which an episode's wear per km is not reported (a car that barely moved), m.
@@ -196,31 +198,51 @@ class BatchedVecEnv(VecEnv):
         return [None] * self.num_envs
 
 
-def single_env_factory(env_kwargs: dict[str, Any], render_mode: str | None = None
-                       ) -> Callable[[], gym.Env]:
-    """A picklable factory of one monitored ``TyreWear-v0`` (for Dummy/SubprocVecEnv)."""
-    return _SingleEnvFactory(dict(env_kwargs), render_mode)
+def single_env_factory(env_kwargs: dict[str, Any], render_mode: str | None = None,
+                       index: int = 0) -> Callable[[], gym.Env]:
+    """A picklable factory of one monitored ``TyreWear-v0`` (for Dummy/SubprocVecEnv).
+
+    ``route="random"`` (:data:`~agents.routes.RANDOM_ROUTE`) gives every episode a road of its
+    own (:class:`~agents.routes.RandomRoutes`, its roads seeded by ``index`` until the first
+    seeded reset).
+    """
+    return _SingleEnvFactory(dict(env_kwargs), render_mode, index)
 
 
 @dataclasses.dataclass
 class _SingleEnvFactory:
     env_kwargs: dict[str, Any]
     render_mode: str | None = None
+    index: int = 0
 
     def __call__(self) -> gym.Env:
-        env = gym.make(tyrewear_gym.ENV_ID, render_mode=self.render_mode, **self.env_kwargs)
+        kwargs = dict(self.env_kwargs)
+        random_roads = kwargs.get("route") == RANDOM_ROUTE
+        if random_roads:
+            kwargs["route"] = training_route(self.index)  # until the first reset draws one
+        env: gym.Env = gym.make(tyrewear_gym.ENV_ID, render_mode=self.render_mode, **kwargs)
+        if random_roads:
+            env = RandomRoutes(env, seed=self.index)
         return Monitor(EpisodeMetricsWrapper(env), info_keywords=("is_success",))
 
 
 def make_vec_env(n_envs: int, env_kwargs: dict[str, Any] | None = None, kind: str = "batched",
                  seed: int | None = None) -> VecEnv:
     """``n_envs`` environments as an SB3 VecEnv: ``"batched"`` (:class:`BatchedVecEnv`, the
-    fastest), ``"dummy"`` (DummyVecEnv of single envs) or ``"subproc"`` (one process each)."""
+    fastest), ``"dummy"`` (DummyVecEnv of single envs) or ``"subproc"`` (one process each).
+
+    ``route="random"`` needs single envs (each episode its own road; a batch's cars share
+    one): ``"dummy"`` or ``"subproc"``.
+    """
     env_kwargs = dict(env_kwargs or {})
+    if kind == "batched" and env_kwargs.get("route") == RANDOM_ROUTE:
+        raise ValueError(f"route={RANDOM_ROUTE!r} with vec_env='batched': every episode drives "
+                         "a road of its own, and a batch's cars share one; expected "
+                         "vec_env='dummy' or 'subproc'")
     if kind == "batched":
         venv: VecEnv = BatchedVecEnv(n_envs, **env_kwargs)
     elif kind in ("dummy", "subproc"):
-        fns = [single_env_factory(env_kwargs) for _ in range(n_envs)]
+        fns = [single_env_factory(env_kwargs, index=i) for i in range(n_envs)]
         venv = DummyVecEnv(fns) if kind == "dummy" else SubprocVecEnv(fns)
     else:
         raise ValueError(f"vec_env={kind!r}: expected one of {list(VEC_ENV_KINDS)}")

@@ -7,8 +7,10 @@ Trains each algorithm once per seed with the defaults of ``train.py`` (``ppo`` a
 agents/hyperparams/<algo>.yml, a policy correcting CruiseController; ``ppo_plain``:
 ``train.py --no-residual``, SB3's PPO defaults with no controller inside the policy;
 ``ppo_teacher``: the same cloned from the optimum first, ``--teacher optimum``), timing
-each run, then drives every trained final model and CruiseController and EcoController on the
-same held-out episodes with evaluate.py's code: by default on random routes no training saw
+each run, then drives every trained final model, CruiseController, EcoController and the
+planner (ProfileController on each episode's optimum at the reward's own price of a second:
+the return the reward's trade of time against wear gives, :class:`agents.optimum.Planner`) on
+the same held-out episodes with evaluate.py's code: by default on random routes no training saw
 (``--route random``: episode ``k`` on ``random_route(eval_seed + k)``), each with the default
 env's randomised payload and air. Every episode's gap to the optimum is measured against the
 optimum as driven in the env at the agent's own trip time (:mod:`agents.optimum`).
@@ -218,20 +220,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         p.error(f"--episodes {args.episodes}: expected >= 1")
 
     timings = train_runs(args.algos, args.seeds, args.out, args.force, args.skip_training)
-    agents = {"cruise": make_agent("cruise"), "eco": make_agent("eco")}
+    # The planner solves each episode's optimum on the fronts' grid.
+    grid = FrontSettings(ds=args.front_ds, dv=args.front_dv, aim=False)
+    references = ("cruise", "eco", "planner")
+    agents = {name: make_agent(name, settings=grid) for name in references}
     for name in args.algos:
         for seed in args.seeds:
             agents[f"{name}_seed{seed}"] = load_trained_agent(
                 args.out / f"{name}_seed{seed}" / MODEL_FILE)
     # No optimum aimed at each of the many agents' trip times: the front is interpolated.
-    fronts = OptimumFronts(FrontSettings(ds=args.front_ds, dv=args.front_dv, aim=False))
+    fronts = OptimumFronts(grid)
     start = time.perf_counter()
     results = evaluate_agents(agents, route=args.route, episodes=args.episodes,
                               seed=args.eval_seed, fronts=fronts)
     eval_s = time.perf_counter() - start
 
-    rows: dict[str, list[dict[str, float]]] = {"cruise": [seed_summary(results["cruise"])],
-                                               "eco": [seed_summary(results["eco"])]}
+    rows: dict[str, list[dict[str, float]]] = {
+        name: [seed_summary(results[name])] for name in references}
     for name in args.algos:
         rows[name] = []
         for seed in args.seeds:
@@ -241,8 +246,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             rows[name].append(summary)
     lines = [f"## {args.route}, {args.episodes} held-out episodes from seed {args.eval_seed}, "
              f"seeds {' '.join(map(str, args.seeds))}", "", table(rows), "",
-             f"Mean over seeds +- the 95 % interval of that mean (Student's t). Evaluation and "
-             f"fronts took {eval_s / 60:.1f} min ({fronts.solves} optima solved)."]
+             f"Mean over seeds +- the 95 % interval of that mean (Student's t). The planner "
+             f"drives each episode's optimum at the reward's own price of a second. Evaluation "
+             f"and fronts took {eval_s / 60:.1f} min ({fronts.solves} optima solved)."]
     results_ok = True
     lines.append("")
     for ok, line in checks(rows, args.algos):

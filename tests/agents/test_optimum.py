@@ -25,9 +25,13 @@ from agents.optimum import (
     DrivenFront,
     DrivenPoint,
     FrontSettings,
+    FrontUnavailable,
     OptimumFronts,
+    Planner,
     nondominated,
+    reward_time_weight,
 )
+from tyrewear_gym.envs import RewardWeights
 from tyrewear_gym.drivers import CruiseController, EcoController
 
 #: The coarse grid of the integration tests (the straight solves in tenths of a second).
@@ -176,3 +180,27 @@ def test_random_routes_have_their_own_fronts():
     assert len(fronts.fronts) == 2
     for ep in results["eco"]:
         assert ep.success and math.isfinite(ep.wear_gap_to_optimum), ep.gap_note
+
+
+# --- the planner: the optimum at the reward's own price of a second ------------------------
+def test_the_rewards_price_of_a_second_is_its_time_over_its_wear_weight():
+    assert reward_time_weight(RewardWeights(time=2.0, wear=0.05)) == pytest.approx(40.0)
+    with pytest.raises(FrontUnavailable, match="reward.wear=0.0"):
+        reward_time_weight(RewardWeights(wear=0.0))
+
+
+def test_the_planner_plans_before_it_drives():
+    with pytest.raises(RuntimeError, match="before start_episode"):
+        Planner(COARSE).predict(np.zeros(10))
+
+
+def test_the_planner_solves_each_episodes_car_and_beats_cruises_return():
+    # Two payloads: two solves; the planner trades time against wear at the reward's price,
+    # which is what the return measures, so it returns more than the cruise on the straight.
+    planner = Planner(COARSE)
+    env_kwargs = {**FIXED, "randomisation": {"payload": (0.0, 300.0)}}
+    results = evaluate_agents({"planner": planner, "cruise": CruiseController()},
+                              route="straight", episodes=2, seed=3, env_kwargs=env_kwargs)
+    assert len(planner._profiles) == 2
+    for mine, cruise in zip(results["planner"], results["cruise"], strict=True):
+        assert mine.success and mine.ret > cruise.ret
