@@ -104,6 +104,12 @@ class TrainedAgent:
             action = residual_action(self._base, self._residual.scale, obs, action)
         return action, state
 
+    def start_episode(self, env: gym.Env) -> None:
+        """Hand the episode to a base controller that plans it (``planner``)."""
+        start_episode = getattr(self._base, "start_episode", None)
+        if start_episode is not None:
+            start_episode(env)
+
 
 def _find_run_config(model_path: Path) -> Path | None:
     """``config.yaml`` of the run a model belongs to (beside it, or above a checkpoint)."""

@@ -40,7 +40,7 @@ import numpy as np
 
 from tyrewear_gym.checks import check_fields, field, integer, number
 from tyrewear_gym.drivers import ProfileController
-from tyrewear_gym.envs import RewardWeights
+from tyrewear_gym.envs import EnvConfig, RewardWeights
 from tyrewear_gym.physics.constants import M_PER_KM
 from tyrewear_gym.road import Route
 from tyrewear_gym.studies.speed_profile import DEFAULT_DS_M, DEFAULT_DV_MPS, SpeedProfile
@@ -133,6 +133,31 @@ class Conditions:
                    finish_distance_m=float(cfg.finish_distance),
                    stepping=(cfg.control_period, cfg.n_substeps, cfg.episode_time_limit,
                              str(cfg.action_mode.value), cfg.laps))
+
+    @classmethod
+    def typical(cls, config: EnvConfig) -> Conditions:
+        """The conditions of ``config``'s typical episode: the middle of each randomised range
+        (payload, air, tyre temperature, road friction), from the configured start speed. One
+        plan for every car of a batch, whose cars each draw their own."""
+        rnd = config.randomisation
+
+        def middle(value: float | tuple[float, float] | None, default: float) -> float:
+            if value is None:
+                return default
+            return float(np.mean(value))
+
+        payload = middle(rnd.payload, 0.0)
+        return cls(route=config.route,
+                   vehicle=config.vehicle.replace(mass=config.vehicle.mass + payload),
+                   payload_kg=payload, air_temperature_K=middle(config.air_temperature, 0.0),
+                   tyre_temperature_K=middle(rnd.initial_tyre_temperature,
+                                             config.vehicle.tyre.t_cold),
+                   road_factor=middle(rnd.road_friction, 1.0),
+                   initial_speed_mps=float(config.initial_speed),
+                   finish_distance_m=float(config.finish_distance),
+                   stepping=(config.control_period, config.n_substeps,
+                             config.episode_time_limit, str(config.action_mode.value),
+                             config.laps))
 
     def problem(self, settings: FrontSettings) -> Problem:
         """The optimiser's problem for these conditions; FrontUnavailable if there is none."""
@@ -323,19 +348,28 @@ class Planner:
         self._profiles: dict[Conditions, SpeedProfile] = {}
 
     def start_episode(self, env: gym.Env) -> None:
-        """Solve the optimum of the episode ``env`` was just reset to (the same conditions are
-        solved once)."""
-        conditions = Conditions.from_env(env)
-        profile = self._profiles.get(conditions)
+        """Plan the episode ``env`` was just reset to: its own car, air and tyres."""
+        self.plan(Conditions.from_env(env), env.unwrapped.config.reward)
+
+    def plan_batch(self, config: EnvConfig) -> None:
+        """Plan ``config``'s typical episode (:meth:`Conditions.typical`), for every car of a
+        batch at once (they share the road; each has its own payload and air)."""
+        self.plan(Conditions.typical(config), config.reward)
+
+    def plan(self, conditions: Conditions, reward: RewardWeights) -> None:
+        """Drive the optimum of ``conditions`` at ``reward``'s price of a second from now on
+        (the same conditions and price are solved once)."""
+        weight = reward_time_weight(reward)
+        key = (conditions, weight)
+        profile = self._profiles.get(key)
         if profile is None:
-            weight = reward_time_weight(env.unwrapped.config.reward)
             try:
                 profile = conditions.problem(self.settings).optimise(None, weight)
             except FrontUnavailable:
                 raise
             except ValueError as exc:
                 raise FrontUnavailable(f"route {conditions.route.name!r}: {exc}") from None
-            self._profiles[conditions] = profile
+            self._profiles[key] = profile
         self._controller = profile_controller(profile, conditions.finish_distance_m)
 
     def predict(self, obs: np.ndarray, state: Any = None, episode_start: Any = None,

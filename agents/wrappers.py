@@ -22,15 +22,20 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from tyrewear_gym.drivers import CruiseController, EcoController
 
-#: Base controllers a residual policy may correct, by name.
-RESIDUAL_BASES = {"cruise": CruiseController, "eco": EcoController}
+from .optimum import Planner
+
+#: Base controllers a residual policy may correct, by name. ``planner`` drives the road's
+#: optimum at the reward's price of a second (:class:`~agents.optimum.Planner`): a single env
+#: plans each episode's own car and air at its reset, a batch plans its road once for the
+#: middle of the randomised ranges.
+RESIDUAL_BASES = {"cruise": CruiseController, "eco": EcoController, "planner": Planner}
 
 
 @dataclasses.dataclass(frozen=True)
 class ResidualConfig:
     """A residual policy's base controller and authority.
 
-    controller: name in :data:`RESIDUAL_BASES` ("cruise").
+    controller: name in :data:`RESIDUAL_BASES` ("cruise", "eco", "planner").
     pedal_scale: largest correction of the drive/brake fraction, - (0.5: the policy may
         halve a full-throttle request or turn a gentle brake into coasting).
     steer_scale: largest correction of the steering fraction, - (0.1 = 0.06 rad: enough to
@@ -50,7 +55,7 @@ class ResidualConfig:
                 raise ValueError(f"ResidualConfig.{name}={getattr(self, name)!r}: "
                                  "expected 0 <= scale <= 2")
 
-    def base(self) -> CruiseController:
+    def base(self) -> CruiseController | EcoController | Planner:
         return RESIDUAL_BASES[self.controller]()
 
     @property
@@ -77,6 +82,9 @@ class ResidualWrapper(gym.Wrapper):
 
     def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
         self._obs, info = self.env.reset(**kwargs)
+        start_episode = getattr(self._base, "start_episode", None)
+        if start_episode is not None:
+            start_episode(self.env)
         return self._obs, info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -100,6 +108,15 @@ class ResidualVecEnv(VecEnvWrapper):
 
     def reset(self) -> np.ndarray:
         self._obs = self.venv.reset()
+        plan_batch = getattr(self._base, "plan_batch", None)
+        if plan_batch is not None:
+            config = getattr(self.venv, "config", None)
+            if config is None:
+                raise ValueError(f"residual controller {self.residual.controller!r}: it plans "
+                                 f"one road for all cars, and {type(self.venv).__name__} has no "
+                                 "one road; expected the batched env (vec_env='batched'), or "
+                                 "single envs wrapped in ResidualWrapper")
+            plan_batch(config)
         return self._obs
 
     def step_async(self, actions: np.ndarray) -> None:

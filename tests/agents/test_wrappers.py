@@ -1,0 +1,58 @@
+"""agents.wrappers: residual control on a hand-written controller or on the planner."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import tyrewear_gym
+from agents.optimum import Conditions, FrontSettings, Planner
+from agents.vec_env import BatchedVecEnv, make_vec_env
+from agents.wrappers import ResidualConfig, ResidualVecEnv, ResidualWrapper
+from tyrewear_gym.envs import make_config
+
+#: Two cars of differing payload on the straight: one road, two cars.
+ENV = {"route": "straight", "air_temperature": (285.0, 305.0),
+       "randomisation": {"payload": (0.0, 300.0)}}
+PLANNER = ResidualConfig(controller="planner")
+
+
+def test_a_zero_correction_drives_the_batch_on_the_roads_typical_plan():
+    venv = ResidualVecEnv(BatchedVecEnv(2, **ENV), PLANNER)
+    venv.seed(0)
+    obs = venv.reset()
+    # The base plans once for the middle of the ranges: 150 kg and 295 K.
+    conditions = Conditions.typical(make_config(**ENV))
+    assert conditions.payload_kg == 150.0 and conditions.air_temperature_K == 295.0
+    reference = Planner()
+    reference.plan(conditions, make_config(**ENV).reward)
+    for _ in range(30):
+        want, _ = reference.predict(obs)
+        venv.step_async(np.zeros((2, 2)))
+        np.testing.assert_array_equal(venv.venv._actions, np.clip(want, -1, 1))
+        obs, _, dones, _ = venv.step_wait()
+        assert not dones.any()
+
+
+def test_a_single_env_plans_each_episodes_own_car():
+    env = ResidualWrapper(gym.make(tyrewear_gym.ENV_ID, **ENV), controller="planner")
+    base = env._base
+    for seed in (0, 1):
+        env.reset(seed=seed)
+        env.step(np.zeros(2))
+    # Two episodes, two payloads: two plans, each of its episode's car.
+    assert len(base._profiles) == 2
+    masses = {conditions.vehicle.mass for conditions, _ in base._profiles}
+    assert len(masses) == 2
+
+
+def test_the_planner_base_needs_one_road_for_its_cars():
+    venv = ResidualVecEnv(make_vec_env(2, {"route": "straight"}, kind="dummy"), PLANNER)
+    with pytest.raises(ValueError, match="expected the batched env"):
+        venv.reset()
+
+
+def test_the_planner_base_uses_the_default_grid():
+    assert isinstance(PLANNER.base(), Planner)
+    assert PLANNER.base().settings == FrontSettings()
