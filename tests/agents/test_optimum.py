@@ -31,8 +31,8 @@ from agents.optimum import (
     nondominated,
     reward_time_weight,
 )
-from tyrewear_gym.envs import RewardWeights
 from tyrewear_gym.drivers import CruiseController, EcoController
+from tyrewear_gym.envs import RewardWeights
 
 #: The coarse grid of the integration tests (the straight solves in tenths of a second).
 COARSE = FrontSettings(points=3, ds=20.0, dv=1.0)
