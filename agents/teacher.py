@@ -29,9 +29,9 @@ SB3 training loop (``train.py --teacher``, or rl-baselines3-zoo's ``callback:`` 
 
 The teachers are the hand-written controllers (:mod:`tyrewear_gym.drivers`) and ``optimum``:
 :class:`~tyrewear_gym.drivers.ProfileController` on the route's wear-optimal speed profile at
-the reward's own price of time (``RewardWeights.time / RewardWeights.wear`` mm^3 per second,
-:func:`~tyrewear_gym.studies.speed_profile.optimal_speed_profile`), solved once for the run's
-route, car (with the mean payload) and the air's mean temperature, from rest.
+the reward's own price of time (``RewardWeights.time / RewardWeights.wear`` mm^3 per second):
+:class:`~agents.optimum.Planner`'s plan for the run's route and its typical episode (the mean
+payload, the air's mean temperature, from the configured start).
 
 The demonstration steps are counted apart from the RL budget (``TeacherResult.steps``) and the
 cloning's wall time is part of the run's.
@@ -57,9 +57,8 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
 from tyrewear_gym.checks import check_fields, field, integer, number
 from tyrewear_gym.drivers import CruiseController, EcoController
 from tyrewear_gym.envs import EnvConfig
-from tyrewear_gym.studies.speed_profile import optimal_speed_profile
 
-from .optimum import FrontUnavailable, profile_controller, reward_time_weight
+from .optimum import FrontUnavailable, Planner, reward_time_weight
 from .vec_env import BatchedVecEnv
 
 #: The teachers ``--teacher`` accepts.
@@ -172,13 +171,12 @@ def make_teacher(name: str, config: EnvConfig) -> Policy:
     elif name == "optimum":
         if config.laps != 1:
             raise TeacherError(f"laps={config.laps}: the optimiser plans one lap")
-        payload = config.randomisation.payload or (0.0, 0.0)
-        vehicle = config.vehicle.replace(mass=config.vehicle.mass + float(np.mean(payload)))
-        profile = optimal_speed_profile(config.route,
-                                        time_weight=optimum_speed_time_weight(config),
-                                        vehicle=vehicle,
-                                        t_air=float(np.mean(config.air_temperature)))
-        controller = profile_controller(profile, config.finish_distance)
+        optimum_speed_time_weight(config)  # wear must be priced
+        controller = Planner()
+        try:
+            controller.plan_batch(config)
+        except FrontUnavailable as exc:
+            raise TeacherError(f"the optimum teacher: {exc}") from None
     else:
         raise TeacherError(f"teacher={name!r}: expected one of {list(TEACHERS)}")
     return lambda obs: controller.predict(obs)[0]
