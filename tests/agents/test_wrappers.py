@@ -56,3 +56,26 @@ def test_the_planner_base_needs_one_road_for_its_cars():
 def test_the_planner_base_uses_the_default_grid():
     assert isinstance(PLANNER.base(), Planner)
     assert PLANNER.base().settings == FrontSettings()
+
+
+class _Zero:
+    """A model whose policy corrects nothing."""
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        return np.zeros(np.shape(obs)[:-1] + (2,), dtype=np.float32), state
+
+
+def test_a_trained_agent_on_the_planner_plans_each_evaluation_episode():
+    from agents.config import Hyperparams
+    from agents.evaluation import TrainedAgent, evaluate_agents
+
+    agent = TrainedAgent(_Zero(), hyperparams=Hyperparams(n_envs=1, n_timesteps=1,
+                                                          normalize=None, residual=PLANNER))
+    planner = Planner()
+    car = {k: v for k, v in ENV.items() if k != "route"}
+    results = evaluate_agents({"residual": agent, "planner": planner}, route="straight",
+                              episodes=2, seed=0, env_kwargs=car)
+    # With no correction it drives each episode exactly as the planner does.
+    for mine, its in zip(results["residual"], results["planner"], strict=True):
+        assert mine.success and mine.ret == its.ret and mine.time == its.time
+    assert len(agent._base._profiles) == 2
