@@ -25,9 +25,9 @@ from tyrewear_gym.drivers import CruiseController, EcoController
 from .optimum import Planner
 
 #: Base controllers a residual policy may correct, by name. ``planner`` drives the road's
-#: optimum at the reward's price of a second (:class:`~agents.optimum.Planner`): a single env
-#: plans each episode's own car and air at its reset, a batch plans its road once for the
-#: middle of the randomised ranges.
+#: optimum at the reward's price of a second (:class:`~agents.optimum.Planner`): in training
+#: (a batch, or single envs) it plans each road once, for the middle of the randomised
+#: payload and air; evaluation plans each episode's own car (``TrainedAgent.start_episode``).
 RESIDUAL_BASES = {"cruise": CruiseController, "eco": EcoController, "planner": Planner}
 
 
@@ -82,9 +82,11 @@ class ResidualWrapper(gym.Wrapper):
 
     def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
         self._obs, info = self.env.reset(**kwargs)
-        start_episode = getattr(self._base, "start_episode", None)
-        if start_episode is not None:
-            start_episode(self.env)
+        plan_batch = getattr(self._base, "plan_batch", None)
+        if plan_batch is not None:
+            # As a batch does: the road's typical episode, solved once per road (a solve per
+            # episode, for each one's own payload and air, would cost seconds every episode).
+            plan_batch(self.env.unwrapped.config)
         return self._obs, info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:

@@ -1,7 +1,7 @@
 # PPO for TyreWear-v0 (rl-baselines3-zoo layout).
-# Budget: 3000-5000 steps/s measured here (16 batched cars, 64x64, 1 torch thread):
-# 400k steps in 1.5-2.5 min. Longer runs kept lowering wear but also the speed below
-# CruiseController's (20.54 m/s at 550k against 20.68 at 400k), so the default stops here.
+# Budget: 3000-6500 steps/s measured here (16 batched cars, 64x64, 1 torch thread):
+# 400k steps in 1-2.5 min. On CruiseController, longer runs kept lowering wear but also the
+# speed below the controller's (20.54 m/s at 550k against 20.68 at 400k), so it stops here.
 TyreWear-v0:
   n_envs: 16
   n_timesteps: 400000
@@ -9,10 +9,15 @@ TyreWear-v0:
   # Logs tyre/* (wear per km, mean speed, success) in TensorBoard, here and in the zoo.
   callback: agents.training.TyreMetricsCallback
   normalize: {norm_obs: true, norm_reward: true}
-  # The policy corrects CruiseController (residual RL): it starts from a car that finishes
-  # and learns how hard to drive and brake for the tyres' sake.
+  # The policy corrects the planner (residual RL, agents.optimum.Planner): ProfileController
+  # on the road's optimum at the reward's price of a second. It starts from a car that
+  # finishes at the optimum's trade of time against wear, and learns what the optimiser's
+  # quasi-steady model gets wrong. The pedal's authority is 0.1: at 0.5 the learnt correction
+  # lost 7-40 points of return on new roads, at 0.1 it kept the planner's within 3 in three
+  # seeds (docs/MODEL.md section 13.1, runs 28 and 32; `controller: cruise` corrects
+  # CruiseController instead, for action modes and laps the planner does not plan).
   env_wrapper:
-    - agents.wrappers.ResidualWrapper: {controller: cruise, pedal_scale: 0.5, steer_scale: 0.1}
+    - agents.wrappers.ResidualWrapper: {controller: planner, pedal_scale: 0.1, steer_scale: 0.1}
   n_steps: 256          # x 16 cars = 4096 steps per rollout
   batch_size: 256
   n_epochs: 5

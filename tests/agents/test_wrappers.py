@@ -35,16 +35,15 @@ def test_a_zero_correction_drives_the_batch_on_the_roads_typical_plan():
         assert not dones.any()
 
 
-def test_a_single_env_plans_each_episodes_own_car():
+def test_a_single_env_plans_its_roads_typical_car_once():
     env = ResidualWrapper(gym.make(tyrewear_gym.ENV_ID, **ENV), controller="planner")
     base = env._base
     for seed in (0, 1):
         env.reset(seed=seed)
         env.step(np.zeros(2))
-    # Two episodes, two payloads: two plans, each of its episode's car.
-    assert len(base._profiles) == 2
-    masses = {conditions.vehicle.mass for conditions, _ in base._profiles}
-    assert len(masses) == 2
+    # Two episodes of two payloads, one road: one plan, for the middle of the range.
+    ((conditions, _),) = base._profiles
+    assert conditions == Conditions.typical(make_config(**ENV))
 
 
 def test_the_planner_base_needs_one_road_for_its_cars():
