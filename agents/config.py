@@ -535,6 +535,23 @@ def merged(base: Mapping[str, Any], changes: Mapping[str, Any]) -> dict[str, Any
     return out
 
 
+def check_residual_base(cfg: TrainConfig, hp: Hyperparams) -> None:
+    """ConfigError where the run's residual base cannot drive its env: the planner plans
+    torque actions on one lap, and one road for all of a vector env's cars."""
+    if hp.residual is None or hp.residual.controller != "planner":
+        return
+    hint = ("name controller: cruise in the hyperparameter file's ResidualWrapper entry "
+            "(--hyperparams-file)")
+    if cfg.route == RANDOM_ROUTE:
+        raise ConfigError(f"residual controller 'planner' with route={RANDOM_ROUTE!r}: it plans "
+                          f"one road for all the cars; train on one route, or {hint}")
+    env = make_config(route=cfg.route, **run_env_kwargs(cfg, hp))
+    if env.action_mode.value != "torque" or env.laps != 1:
+        raise ConfigError(f"residual controller 'planner': it plans torque actions on one lap, "
+                          f"and the run has action_mode={env.action_mode.value!r}, "
+                          f"laps={env.laps}; {hint}")
+
+
 def run_env_kwargs(cfg: TrainConfig, hp: Hyperparams) -> dict[str, Any]:
     """The env arguments a run trains with: the hyperparameter file's ``env_kwargs`` under the
     run's own (``--env-kwargs``), merged key by key."""

@@ -50,6 +50,7 @@ from .config import (
     Hyperparams,
     TrainConfig,
     algo_arguments,
+    check_residual_base,
     parse_hyperparams,
     run_env_kwargs,
 )
@@ -346,6 +347,7 @@ def train(cfg: TrainConfig, force: bool = False, argv: list[str] | None = None,
     Everything is checked, and the model built, before anything is written to the folder.
     """
     hp = cfg.hyperparams()  # reads and checks the YAML before anything is created
+    check_residual_base(cfg, hp)
     check_run_dir(cfg.out, force)
     torch.set_num_threads(cfg.torch_threads)
     model = build_model(cfg, hp, Path(cfg.out))

@@ -78,3 +78,17 @@ def test_a_trained_agent_on_the_planner_plans_each_evaluation_episode():
     for mine, its in zip(results["residual"], results["planner"], strict=True):
         assert mine.success and mine.ret == its.ret and mine.time == its.time
     assert len(agent._base._profiles) == 2
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"env_kwargs": {"action_mode": "slip"}}, r"action_mode='slip', laps=1; name controller"),
+    ({"route": "oval", "env_kwargs": {"laps": 2}}, r"laps=2; name controller: cruise"),
+    ({"route": "random", "vec_env": "dummy"}, r"route='random': it plans one road"),
+])
+def test_a_run_the_planner_cannot_plan_is_refused_before_training(kwargs, message):
+    from agents.config import ConfigError, TrainConfig, check_residual_base
+
+    cfg = TrainConfig(**kwargs)
+    with pytest.raises(ConfigError, match=message):
+        check_residual_base(cfg, cfg.hyperparams())
+    check_residual_base(TrainConfig(), TrainConfig().hyperparams())  # the default plans
