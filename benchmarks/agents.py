@@ -4,7 +4,8 @@
                                 [--route random] [--out runs/benchmark] [--skip-training]
 
 Trains each algorithm once per seed with the defaults of ``train.py`` (``ppo`` and ``sac``:
-agents/hyperparams/<algo>.yml, a policy correcting CruiseController; ``ppo_plain``:
+agents/hyperparams/<algo>.yml, a policy correcting a controller, the planner for PPO and
+CruiseController for SAC; ``ppo_plain``:
 ``train.py --no-residual``, SB3's PPO defaults with no controller inside the policy;
 ``ppo_teacher``: the same cloned from the optimum first, ``--teacher optimum``), timing
 each run, then drives every trained final model, CruiseController, EcoController and the
@@ -59,8 +60,8 @@ from agents.training import MODEL_FILE, train  # noqa: E402
 
 
 class Run(NamedTuple):
-    """A benchmark entry: train.py's algorithm, whether the policy corrects CruiseController
-    (False: ``--no-residual``), the teacher it is cloned from first (``--teacher``) and the
+    """A benchmark entry: train.py's algorithm, whether the policy corrects a controller
+    (its hyperparameter file's; False: ``--no-residual``), the teacher it is cloned from first (``--teacher``) and the
     most its training may take on 2 cores, s (None: no check)."""
 
     algo: str
