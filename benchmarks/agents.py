@@ -61,8 +61,9 @@ from agents.training import MODEL_FILE, train  # noqa: E402
 
 class Run(NamedTuple):
     """A benchmark entry: train.py's algorithm, whether the policy corrects a controller
-    (its hyperparameter file's; False: ``--no-residual``), the teacher it is cloned from first (``--teacher``) and the
-    most its training may take on 2 cores, s (None: no check)."""
+    (its hyperparameter file's; False: ``--no-residual``), the teacher it is cloned from
+    first (``--teacher``) and the most its training may take on 2 cores, s (None: no
+    check)."""
 
     algo: str
     residual: bool = True
