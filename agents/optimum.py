@@ -29,6 +29,7 @@ Cost: each point is one trip-time solve plus one episode; ``DrivenFront.solve_s`
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import math
 import time
@@ -331,6 +332,34 @@ def reward_time_weight(reward: RewardWeights) -> float:
     return reward.time / reward.wear
 
 
+#: Most optima :data:`_SOLVED` keeps (a few kB each).
+PLANNER_CACHE_SIZE: int = 256
+#: Optima solved in this process, shared by every :class:`Planner` (each env of a vector env
+#: has its own, and all plan the same road), by conditions, price of a second and grid; the
+#: least recently used goes first.
+_SOLVED: collections.OrderedDict[tuple, SpeedProfile] = collections.OrderedDict()
+
+
+def _solved(conditions: Conditions, weight: float, settings: FrontSettings) -> SpeedProfile:
+    """The optimum of ``conditions`` at ``weight`` on ``settings``' grid, solved at most once
+    while it stays among the :data:`PLANNER_CACHE_SIZE` last used."""
+    key = (conditions, weight, settings)
+    profile = _SOLVED.get(key)
+    if profile is not None:
+        _SOLVED.move_to_end(key)
+        return profile
+    try:
+        profile = conditions.problem(settings).optimise(None, weight)
+    except FrontUnavailable:
+        raise
+    except ValueError as exc:
+        raise FrontUnavailable(f"route {conditions.route.name!r}: {exc}") from None
+    _SOLVED[key] = profile
+    while len(_SOLVED) > PLANNER_CACHE_SIZE:
+        _SOLVED.popitem(last=False)
+    return profile
+
+
 class Planner:
     """ProfileController on each episode's wear-optimal profile at the reward's own price of a
     second (:func:`reward_time_weight`), solved for the episode's route, car, air and tyres.
@@ -363,13 +392,7 @@ class Planner:
         key = (conditions, weight)
         profile = self._profiles.get(key)
         if profile is None:
-            try:
-                profile = conditions.problem(self.settings).optimise(None, weight)
-            except FrontUnavailable:
-                raise
-            except ValueError as exc:
-                raise FrontUnavailable(f"route {conditions.route.name!r}: {exc}") from None
-            self._profiles[key] = profile
+            profile = self._profiles[key] = _solved(conditions, weight, self.settings)
         self._controller = profile_controller(profile, conditions.finish_distance_m)
 
     def predict(self, obs: np.ndarray, state: Any = None, episode_start: Any = None,

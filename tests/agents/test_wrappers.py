@@ -92,3 +92,16 @@ def test_a_run_the_planner_cannot_plan_is_refused_before_training(kwargs, messag
     with pytest.raises(ConfigError, match=message):
         check_residual_base(cfg, cfg.hyperparams())
     check_residual_base(TrainConfig(), TrainConfig().hyperparams())  # the default plans
+
+
+def test_planners_share_what_they_solved():
+    # The envs of a vector env each have a planner of their own; one road is solved once.
+    import agents.optimum as optimum
+
+    config = make_config(**ENV)
+    first, second = Planner(), Planner()
+    first.plan_batch(config)
+    solved = len(optimum._SOLVED)
+    second.plan_batch(config)
+    assert len(optimum._SOLVED) == solved
+    assert next(iter(second._profiles.values())) is next(iter(first._profiles.values()))
