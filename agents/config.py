@@ -29,7 +29,8 @@ from tyrewear_gym.checks import integer, optional
 from tyrewear_gym.envs import make_config
 from tyrewear_gym.road import list_routes
 
-from .routes import RANDOM_ROUTE, concrete_route
+from .optimum import unplannable
+from .routes import RANDOM_ROUTE, check_random_roads, concrete_route
 from .teacher import TEACHERS
 from .vec_env import VEC_ENV_KINDS
 from .wrappers import ResidualConfig
@@ -454,10 +455,10 @@ class TrainConfig:
         if self.vec_env not in VEC_ENV_KINDS:
             raise ConfigError(f"vec_env={self.vec_env!r}: expected one of {list(VEC_ENV_KINDS)}")
         for name in ("route", "eval_route"):
-            if getattr(self, name) == RANDOM_ROUTE and self.vec_env == "batched":
-                raise ConfigError(f"{name}={RANDOM_ROUTE!r} with vec_env='batched': every "
-                                  "episode drives a road of its own, and a batch's cars share "
-                                  "one; pass --vec-env dummy (or subproc)")
+            try:
+                check_random_roads(getattr(self, name), self.vec_env)
+            except ValueError as exc:
+                raise ConfigError(f"{name}: {exc}; pass --vec-env dummy (or subproc)") from None
         try:
             for name in ("timesteps", "n_envs"):
                 optional(integer)(name, getattr(self, name), ge=1)
@@ -546,7 +547,7 @@ def check_residual_base(cfg: TrainConfig, hp: Hyperparams) -> None:
         raise ConfigError(f"residual controller 'planner' with route={RANDOM_ROUTE!r}: it plans "
                           f"one road for all the cars; train on one route, or {hint}")
     env = make_config(route=cfg.route, **run_env_kwargs(cfg, hp))
-    if env.action_mode.value != "torque" or env.laps != 1:
+    if unplannable(env.action_mode.value, env.laps) is not None:
         raise ConfigError(f"residual controller 'planner': it plans torque actions on one lap, "
                           f"and the run has action_mode={env.action_mode.value!r}, "
                           f"laps={env.laps}; {hint}")

@@ -97,6 +97,16 @@ class FrontSettings:
             raise TypeError(f"FrontSettings.aim={self.aim!r}: expected a bool")
 
 
+def unplannable(action_mode: str, laps: int) -> str | None:
+    """Why episodes of this action mode and number of laps have no optimum to drive, or None:
+    ProfileController drives torque actions, and the optimiser plans one lap."""
+    if action_mode != "torque":
+        return f"action_mode={action_mode!r}: ProfileController drives torque actions only"
+    if laps != 1:
+        return f"laps={laps}: the optimiser plans one lap"
+    return None
+
+
 @dataclasses.dataclass(frozen=True)
 class Conditions:
     """What an episode's optimum depends on, read from the environment after its reset.
@@ -162,12 +172,9 @@ class Conditions:
 
     def problem(self, settings: FrontSettings) -> Problem:
         """The optimiser's problem for these conditions; FrontUnavailable if there is none."""
-        action_mode, laps = self.stepping[3], self.stepping[4]
-        if action_mode != "torque":
-            raise FrontUnavailable(f"action_mode={action_mode!r}: ProfileController drives "
-                                   "torque actions only")
-        if laps != 1:
-            raise FrontUnavailable(f"laps={laps}: the optimiser plans one lap")
+        refusal = unplannable(self.stepping[3], self.stepping[4])
+        if refusal is not None:
+            raise FrontUnavailable(refusal)
         try:
             return Problem(self.route, ds=settings.ds, dv=settings.dv,
                            v_start=self.initial_speed_mps, vehicle=self.vehicle,
@@ -374,7 +381,8 @@ class Planner:
     def __init__(self, settings: FrontSettings | None = None) -> None:
         self.settings = settings if settings is not None else FrontSettings()
         self._controller: ProfileController | None = None
-        self._profiles: dict[Conditions, SpeedProfile] = {}
+        # What this planner has planned (the solves themselves are shared: _SOLVED).
+        self._profiles: dict[tuple[Conditions, float], SpeedProfile] = {}
 
     def start_episode(self, env: gym.Env) -> None:
         """Plan the episode ``env`` was just reset to: its own car, air and tyres."""
@@ -389,10 +397,8 @@ class Planner:
         """Drive the optimum of ``conditions`` at ``reward``'s price of a second from now on
         (the same conditions and price are solved once)."""
         weight = reward_time_weight(reward)
-        key = (conditions, weight)
-        profile = self._profiles.get(key)
-        if profile is None:
-            profile = self._profiles[key] = _solved(conditions, weight, self.settings)
+        profile = self._profiles[(conditions, weight)] = _solved(conditions, weight,
+                                                                 self.settings)
         self._controller = profile_controller(profile, conditions.finish_distance_m)
 
     def predict(self, obs: np.ndarray, state: Any = None, episode_start: Any = None,
@@ -573,4 +579,4 @@ class OptimumFronts:
 
 __all__ = ["Conditions", "DrivenFront", "DrivenPoint", "FrontSettings", "FrontUnavailable",
            "Gap", "OptimumFronts", "Planner", "drive", "nondominated", "profile_controller",
-           "reward_time_weight"]
+           "reward_time_weight", "unplannable"]

@@ -35,6 +35,15 @@ def concrete_route(route: str | Route) -> str | Route:
     return training_route(0) if route == RANDOM_ROUTE else route
 
 
+def check_random_roads(route: str | Route | None, vec_env: str) -> None:
+    """ValueError for :data:`RANDOM_ROUTE` on the batched vector env, whose cars share one
+    road."""
+    if route == RANDOM_ROUTE and vec_env == "batched":
+        raise ValueError(f"route={RANDOM_ROUTE!r} with vec_env='batched': every episode drives "
+                         "a road of its own, and a batch's cars share one; expected "
+                         "vec_env='dummy' or 'subproc'")
+
+
 class RandomRoutes(gym.Wrapper):
     """Every episode of ``env`` (``TyreWear-v0``) on a new random road.
 

@@ -169,8 +169,6 @@ def make_teacher(name: str, config: EnvConfig) -> Policy:
     elif name == "eco":
         controller = EcoController()
     elif name == "optimum":
-        if config.laps != 1:
-            raise TeacherError(f"laps={config.laps}: the optimiser plans one lap")
         optimum_speed_time_weight(config)  # wear must be priced
         controller = Planner()
         try:

@@ -37,7 +37,7 @@ from tyrewear_gym.checks import integer
 from tyrewear_gym.envs import CarBatch, EnvConfig, TyreWearVectorEnv
 from tyrewear_gym.physics.constants import M_PER_KM
 
-from .routes import RANDOM_ROUTE, RandomRoutes, training_route
+from .routes import RANDOM_ROUTE, RandomRoutes, check_random_roads, training_route
 
 #: Vector-environment kinds of :func:`make_vec_env`.
 VEC_ENV_KINDS: tuple[str, ...] = ("batched", "dummy", "subproc")
@@ -235,10 +235,7 @@ def make_vec_env(n_envs: int, env_kwargs: dict[str, Any] | None = None, kind: st
     one): ``"dummy"`` or ``"subproc"``.
     """
     env_kwargs = dict(env_kwargs or {})
-    if kind == "batched" and env_kwargs.get("route") == RANDOM_ROUTE:
-        raise ValueError(f"route={RANDOM_ROUTE!r} with vec_env='batched': every episode drives "
-                         "a road of its own, and a batch's cars share one; expected "
-                         "vec_env='dummy' or 'subproc'")
+    check_random_roads(env_kwargs.get("route"), kind)
     if kind == "batched":
         venv: VecEnv = BatchedVecEnv(n_envs, **env_kwargs)
     elif kind in ("dummy", "subproc"):
