@@ -101,7 +101,7 @@ def _train_parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-episodes", type=int, default=None,
                    help=f"episodes per evaluation (default {d.eval_episodes})")
     p.add_argument("--no-residual", action="store_true",
-                   help="train a policy that drives alone, without CruiseController inside it "
+                   help="train a policy that drives alone, with no controller inside it "
                    "(hyperparameters: agents/hyperparams/<algo>_plain.yml)")
     p.add_argument("--teacher", choices=TEACHERS, default=None,
                    help="with --no-residual: clone the policy from this driver before RL "

@@ -39,7 +39,9 @@ class ResidualConfig:
     pedal_scale: largest correction of the drive/brake fraction, - (0.5: the policy may
         halve a full-throttle request or turn a gentle brake into coasting).
     steer_scale: largest correction of the steering fraction, - (0.1 = 0.06 rad: enough to
-        trim a line, too little to leave the road at speed).
+        trim a line, too little to leave the road at speed; 0: the controller steers alone
+        and the policy's steering output is ignored, as SAC's default has it, since its
+        steering correction wore the tyres: docs/MODEL.md section 13.2).
     """
 
     controller: str = "cruise"

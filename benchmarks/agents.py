@@ -4,8 +4,8 @@
                                 [--route random] [--out runs/benchmark] [--skip-training]
 
 Trains each algorithm once per seed with the defaults of ``train.py`` (``ppo`` and ``sac``:
-agents/hyperparams/<algo>.yml, a policy correcting a controller, the planner for PPO and
-CruiseController for SAC; ``ppo_plain``:
+agents/hyperparams/<algo>.yml, a policy correcting a controller: the planner for PPO, the
+planner's pedal for SAC; ``ppo_plain``:
 ``train.py --no-residual``, SB3's PPO defaults with no controller inside the policy;
 ``ppo_teacher``: the same cloned from the optimum first, ``--teacher optimum``), timing
 each run, then drives every trained final model, CruiseController, EcoController and the

@@ -19,5 +19,12 @@ TyreWear-v0:
   # alike and teaches nothing, while a rolling car meets the road's bends and limits at once.
   # The other half start from rest, as evaluation does (trained only rolling, a policy brakes
   # at rest and stalls). The payload stays the default's.
+  # The stall rule applies from 3 s in training (the env's default: 10 s). Discounted from the
+  # start, the stall penalty at 10 s is worth 146, less than leaving the road at a bend 8 s
+  # on (180), so stalling at rest looked the safer choice: one seed of three learnt it. At
+  # 3 s it is worth 296. Over three seeds on country (held out from rest, at the default 10 s)
+  # the policies finished 95, 40 and 90 % of the episodes, against 85, 0 and 95 % (docs/MODEL.md
+  # section 13.2, run 39).
   env_kwargs:
     randomisation: {payload: [0.0, 300.0], initial_speed: [0.0, 25.0], standing_starts: 0.5}
+    stall_grace: 3.0

@@ -10,7 +10,7 @@ older than the newest one the other extras install, so the dev extra leaves it o
 Each episode's tyre metrics (the same :class:`agents.vec_env.EpisodeMetrics` the SB3 runs log)
 are reported by :class:`TyreMetricsRLlibCallback` under ``env_runners/``: wear per km, mean
 speed and success rate beside RLlib's own episode return. By default the policy corrects
-CruiseController, as SB3's SAC, TD3 and A2C runs do (:class:`agents.wrappers.ResidualWrapper`).
+CruiseController, as SB3's TD3 and A2C runs do (:class:`agents.wrappers.ResidualWrapper`).
 """
 
 from __future__ import annotations

@@ -15,6 +15,7 @@ from agents.config import (
     parse_hyperparams,
     run_env_kwargs,
 )
+from tyrewear_gym.envs import make_config
 
 
 def test_no_residual_reads_the_plain_file_and_keeps_sb3s_defaults():
@@ -27,6 +28,8 @@ def test_no_residual_reads_the_plain_file_and_keeps_sb3s_defaults():
     rnd = hp.env_kwargs["randomisation"]
     assert rnd["initial_speed"] == [0.0, 25.0] and rnd["payload"] == [0.0, 300.0]
     assert rnd["standing_starts"] == 0.5
+    # The stall rule applies sooner in training than in the default env, evaluation's.
+    assert make_config(**hp.env_kwargs).stall_grace < make_config().stall_grace
 
 
 def test_the_default_run_is_residual():

@@ -5,11 +5,15 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import tyrewear_gym
+from agents.config import TrainConfig
 from agents.optimum import Conditions, FrontSettings, Planner
 from agents.vec_env import BatchedVecEnv, make_vec_env
-from agents.wrappers import ResidualConfig, ResidualVecEnv, ResidualWrapper
+from agents.wrappers import ResidualConfig, ResidualVecEnv, ResidualWrapper, residual_action
+from tyrewear_gym.drivers import CruiseController
 from tyrewear_gym.envs import make_config
 
 #: Two cars of differing payload on the straight: one road, two cars.
@@ -105,3 +109,23 @@ def test_planners_share_what_they_solved():
     second.plan_batch(config)
     assert len(optimum._SOLVED) == solved
     assert next(iter(second._profiles.values())) is next(iter(first._profiles.values()))
+
+
+@settings(max_examples=50, deadline=None)
+@given(pedal=st.floats(-3.0, 3.0), steer=st.floats(-3.0, 3.0))
+def test_with_no_steering_authority_the_controller_steers_alone(pedal, steer):
+    # SAC's default (agents/hyperparams/sac.yml): the policy trims the pedal only.
+    obs, _ = gym.make(tyrewear_gym.ENV_ID, route="country").reset(seed=3)
+    base = CruiseController()
+    want, _ = base.predict(obs)
+    got = residual_action(base, ResidualConfig(pedal_scale=0.1, steer_scale=0.0).scale, obs,
+                          np.array([pedal, steer]))
+    assert got[1] == np.float32(np.clip(want[1], -1.0, 1.0))
+    assert got[0] == np.float32(np.clip(want[0] + 0.1 * np.clip(pedal, -1.0, 1.0), -1.0, 1.0))
+
+
+def test_sacs_default_corrects_only_the_planners_pedal():
+    hp = TrainConfig(algo="sac").hyperparams()
+    assert hp.residual.controller == "planner" and hp.residual.steer_scale == 0.0
+    # Trained at the discount's price of a second; measured on the default env's return.
+    assert make_config(**hp.env_kwargs).reward.progress < make_config().reward.progress
