@@ -2,12 +2,14 @@
 
     python benchmarks/agents.py [--algos ppo sac ppo_plain] [--seeds 0 1 2] [--episodes 20]
                                 [--route random] [--out runs/benchmark] [--skip-training]
+                                [--jobs N]
 
 Trains each algorithm once per seed with the defaults of ``train.py`` (``ppo`` and ``sac``:
 agents/hyperparams/<algo>.yml, a policy correcting a controller: the planner for PPO, the
-planner's pedal for SAC; ``ppo_plain``:
-``train.py --no-residual``, SB3's PPO defaults with no controller inside the policy;
-``ppo_teacher``: the same cloned from the optimum first, ``--teacher optimum``), timing
+planner's pedal for SAC; ``ppo_plain``: ``train.py --no-residual``, SB3's PPO defaults with no
+controller inside the policy; ``ppo_teacher``: the same cloned from the optimum first,
+``--teacher optimum``), each run a ``train.py`` process of its own, ``--jobs`` of them at a
+time (logs in ``<out>/logs``), timing
 each run, then drives every trained final model, CruiseController, EcoController and the
 planner (ProfileController on each episode's optimum at the reward's own price of a second:
 the return the reward's trade of time against wear gives, :class:`agents.optimum.Planner`) on
@@ -38,6 +40,7 @@ import argparse
 import json
 import math
 import statistics
+import subprocess
 import sys
 import time
 from collections.abc import Mapping, Sequence
@@ -46,7 +49,6 @@ from typing import NamedTuple
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run from a checkout
 
-from agents.config import TrainConfig  # noqa: E402
 from agents.evaluation import (  # noqa: E402
     RANDOM_ROUTE,
     Episode,
@@ -56,7 +58,7 @@ from agents.evaluation import (  # noqa: E402
     make_agent,
 )
 from agents.optimum import FrontSettings, OptimumFronts  # noqa: E402
-from agents.training import MODEL_FILE, train  # noqa: E402
+from agents.training import MODEL_FILE  # noqa: E402
 
 
 class Run(NamedTuple):
@@ -178,27 +180,88 @@ def checks(rows: Mapping[str, Sequence[Mapping[str, float]]], trained: Sequence[
     return out
 
 
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def train_command(name: str, seed: int, run: Path) -> list[str]:
+    """train.py's command line for benchmark entry ``name`` at ``seed``: its defaults, the
+    entry's flags, into folder ``run``."""
+    spec = RUNS[name]
+    cmd = [sys.executable, str(ROOT / "train.py"), "--algo", spec.algo, "--seed", str(seed),
+           "--out", str(run), "--force", "--no-progress-bar"]
+    if not spec.residual:
+        cmd.append("--no-residual")
+    if spec.teacher is not None:
+        cmd += ["--teacher", spec.teacher]
+    return cmd
+
+
+class Job(NamedTuple):
+    """One command to run, where its output goes and a label for errors."""
+
+    label: str
+    command: list[str]
+    log: Path
+
+
+def run_jobs(jobs: Sequence[Job], parallel: int, poll_s: float = 0.5) -> list[float]:
+    """Run ``jobs``, at most ``parallel`` at a time, each in its own process; their wall
+    times, s, in the order given. A job that fails raises RuntimeError naming it and its log
+    (the others still running are stopped)."""
+    if parallel < 1:
+        raise ValueError(f"parallel={parallel!r}: expected >= 1")
+    seconds = [math.nan] * len(jobs)
+    waiting = list(enumerate(jobs))
+    running: dict[int, tuple[subprocess.Popen, float]] = {}
+    try:
+        while waiting or running:
+            while waiting and len(running) < parallel:
+                k, job = waiting.pop(0)
+                job.log.parent.mkdir(parents=True, exist_ok=True)
+                with open(job.log, "w") as log:
+                    proc = subprocess.Popen(job.command, stdout=log, stderr=subprocess.STDOUT)
+                running[k] = (proc, time.perf_counter())
+            for k, (proc, start) in list(running.items()):
+                code = proc.poll()
+                if code is None:
+                    continue
+                del running[k]
+                if code != 0:
+                    raise RuntimeError(f"{jobs[k].label} failed (exit status {code}); its "
+                                       f"output is in {jobs[k].log}")
+                seconds[k] = time.perf_counter() - start
+            if running:
+                time.sleep(poll_s)
+    finally:
+        for proc, _ in running.values():
+            proc.kill()
+            proc.wait()
+    return seconds
+
+
 def train_runs(names: Sequence[str], seeds: Sequence[int], out: Path, force: bool,
-               skip: bool) -> dict[tuple[str, int], float]:
-    """Train (or, with ``skip``, find) every run; their wall times, s, from this call or the
-    run's own record."""
-    timings: dict[tuple[str, int], float] = {}
+               skip: bool, parallel: int = 1) -> dict[tuple[str, int], float]:
+    """Train (or, with ``skip``, find) every run, ``parallel`` at a time, each with train.py in
+    a process of its own; their wall times, s, from this call or the run's own record."""
+    todo: list[tuple[str, int]] = []
     for name in names:
-        spec = RUNS[name]
         for seed in seeds:
             run = out / f"{name}_seed{seed}"
-            record = run / TIMINGS_FILE
             # A run this script finished before (its model and time kept) is not retrained
             # unless --force: an interrupted benchmark resumes where it stopped.
-            done = record.is_file() and (run / MODEL_FILE).is_file()
+            done = (run / TIMINGS_FILE).is_file() and (run / MODEL_FILE).is_file()
             if not skip and (force or not done):
-                start = time.perf_counter()
-                train(TrainConfig(algo=spec.algo, seed=seed, out=str(run),
-                                  residual=spec.residual, teacher=spec.teacher,
-                                  progress_bar=False), force=True, argv=sys.argv)
-                seconds = time.perf_counter() - start
-                record.write_text(json.dumps({"train_s": seconds}))
-                print(f"trained {name} seed {seed} in {seconds / 60:.1f} min", flush=True)
+                todo.append((name, seed))
+    jobs = [Job(f"training {name} seed {seed}",
+                train_command(name, seed, out / f"{name}_seed{seed}"),
+                out / "logs" / f"{name}_seed{seed}.log") for name, seed in todo]
+    for (name, seed), seconds in zip(todo, run_jobs(jobs, parallel), strict=True):
+        (out / f"{name}_seed{seed}" / TIMINGS_FILE).write_text(json.dumps({"train_s": seconds}))
+        print(f"trained {name} seed {seed} in {seconds / 60:.1f} min", flush=True)
+    timings: dict[tuple[str, int], float] = {}
+    for name in names:
+        for seed in seeds:
+            record = out / f"{name}_seed{seed}" / TIMINGS_FILE
             if record.is_file():
                 timings[(name, seed)] = float(json.loads(record.read_text())["train_s"])
     return timings
@@ -217,11 +280,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--front-dv", type=float, default=1.0, help="optimiser grid, m/s")
     p.add_argument("--force", action="store_true", help="retrain runs this script finished")
     p.add_argument("--skip-training", action="store_true", help="evaluate existing runs")
+    p.add_argument("--jobs", type=int, default=1, help="runs trained at once, each in a "
+                   "process of its own (each takes about one core; the training times "
+                   "printed are each run's own wall time)")
     args = p.parse_args(argv)
     if args.episodes < 1:
         p.error(f"--episodes {args.episodes}: expected >= 1")
+    if args.jobs < 1:
+        p.error(f"--jobs {args.jobs}: expected >= 1")
 
-    timings = train_runs(args.algos, args.seeds, args.out, args.force, args.skip_training)
+    timings = train_runs(args.algos, args.seeds, args.out, args.force, args.skip_training,
+                         args.jobs)
     # The planner solves each episode's optimum on the fronts' grid.
     grid = FrontSettings(ds=args.front_ds, dv=args.front_dv, aim=False)
     references = ("cruise", "eco", "planner")

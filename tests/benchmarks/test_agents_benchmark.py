@@ -1,0 +1,67 @@
+"""benchmarks/agents.py: the runs it trains, and training them several at a time."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+from pathlib import Path
+
+import pytest
+
+from agents.cli import _train_parser, build_train_config
+from agents.config import TrainConfig
+
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "agents.py"
+
+
+@pytest.fixture(scope="module")
+def bench():
+    spec = importlib.util.spec_from_file_location("agents_benchmark", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("name", ["ppo", "sac", "ppo_plain", "ppo_teacher"])
+def test_each_entry_trains_train_pys_defaults_with_its_flags(bench, name, tmp_path):
+    spec = bench.RUNS[name]
+    cmd = bench.train_command(name, 2, tmp_path / "run")
+    assert Path(cmd[1]).name == "train.py" and Path(cmd[1]).is_file()
+    got = build_train_config(_train_parser().parse_args(cmd[2:]))
+    want = TrainConfig(algo=spec.algo, seed=2, out=str(tmp_path / "run"),
+                       residual=spec.residual, teacher=spec.teacher, progress_bar=False)
+    assert got == want
+
+
+def _job(bench, tmp_path: Path, k: int, code: str):
+    # Each job marks itself running, notes how many are, and unmarks itself.
+    script = (f"import pathlib, time; d = pathlib.Path({str(tmp_path)!r}); "
+              f"(d / 'running{k}').touch(); time.sleep(0.2); "
+              f"(d / 'seen{k}').write_text(str(len(list(d.glob('running*'))))); "
+              f"(d / 'running{k}').unlink(); {code}")
+    return bench.Job(f"job {k}", [sys.executable, "-c", script], tmp_path / "logs" / f"{k}.log")
+
+
+@pytest.mark.parametrize("parallel", [1, 2])
+def test_jobs_run_at_most_parallel_at_once_and_each_is_timed(bench, tmp_path, parallel):
+    jobs = [_job(bench, tmp_path, k, "print('done')") for k in range(4)]
+    seconds = bench.run_jobs(jobs, parallel, poll_s=0.01)
+    assert len(seconds) == 4 and all(math.isfinite(s) and s > 0.0 for s in seconds)
+    seen = [int((tmp_path / f"seen{k}").read_text()) for k in range(4)]
+    assert max(seen) <= parallel
+    assert all((tmp_path / "logs" / f"{k}.log").read_text().strip() == "done" for k in range(4))
+
+
+def test_a_failing_job_names_itself_and_its_log(bench, tmp_path):
+    jobs = [_job(bench, tmp_path, 0, "pass"),
+            _job(bench, tmp_path, 1, "raise SystemExit('no such road')")]
+    with pytest.raises(RuntimeError, match=r"job 1 failed \(exit status 1\); its output is in "
+                                           r".*1\.log"):
+        bench.run_jobs(jobs, 2, poll_s=0.01)
+    assert "no such road" in (tmp_path / "logs" / "1.log").read_text()
+
+
+def test_parallel_must_be_positive(bench):
+    with pytest.raises(ValueError, match=r"parallel=0: expected >= 1"):
+        bench.run_jobs([], 0)
