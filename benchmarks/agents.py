@@ -43,7 +43,7 @@ import statistics
 import subprocess
 import sys
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
@@ -204,13 +204,13 @@ class Job(NamedTuple):
     log: Path
 
 
-def run_jobs(jobs: Sequence[Job], parallel: int, poll_s: float = 0.5) -> list[float]:
-    """Run ``jobs``, at most ``parallel`` at a time, each in its own process; their wall
-    times, s, in the order given. A job that fails raises RuntimeError naming it and its log
-    (the others still running are stopped)."""
+def run_jobs(jobs: Sequence[Job], parallel: int, finished: Callable[[int, float], None],
+             poll_s: float = 0.5) -> None:
+    """Run ``jobs``, at most ``parallel`` at a time, each in its own process, calling
+    ``finished(k, seconds)`` with its wall time as job ``k`` succeeds. A job that fails raises
+    RuntimeError naming it and its log (the others still running are stopped)."""
     if parallel < 1:
         raise ValueError(f"parallel={parallel!r}: expected >= 1")
-    seconds = [math.nan] * len(jobs)
     waiting = list(enumerate(jobs))
     running: dict[int, tuple[subprocess.Popen, float]] = {}
     try:
@@ -229,41 +229,49 @@ def run_jobs(jobs: Sequence[Job], parallel: int, poll_s: float = 0.5) -> list[fl
                 if code != 0:
                     raise RuntimeError(f"{jobs[k].label} failed (exit status {code}); its "
                                        f"output is in {jobs[k].log}")
-                seconds[k] = time.perf_counter() - start
+                finished(k, time.perf_counter() - start)
             if running:
                 time.sleep(poll_s)
     finally:
         for proc, _ in running.values():
             proc.kill()
             proc.wait()
-    return seconds
+
+
+def run_dir(out: Path, name: str, seed: int) -> Path:
+    """The folder of benchmark entry ``name``'s run at ``seed``."""
+    return out / f"{name}_seed{seed}"
 
 
 def train_runs(names: Sequence[str], seeds: Sequence[int], out: Path, force: bool,
                skip: bool, parallel: int = 1) -> dict[tuple[str, int], float]:
     """Train (or, with ``skip``, find) every run, ``parallel`` at a time, each with train.py in
     a process of its own; their wall times, s, from this call or the run's own record."""
-    todo: list[tuple[str, int]] = []
-    for name in names:
-        for seed in seeds:
-            run = out / f"{name}_seed{seed}"
-            # A run this script finished before (its model and time kept) is not retrained
-            # unless --force: an interrupted benchmark resumes where it stopped.
-            done = (run / TIMINGS_FILE).is_file() and (run / MODEL_FILE).is_file()
-            if not skip and (force or not done):
-                todo.append((name, seed))
-    jobs = [Job(f"training {name} seed {seed}",
-                train_command(name, seed, out / f"{name}_seed{seed}"),
-                out / "logs" / f"{name}_seed{seed}.log") for name, seed in todo]
-    for (name, seed), seconds in zip(todo, run_jobs(jobs, parallel), strict=True):
-        (out / f"{name}_seed{seed}" / TIMINGS_FILE).write_text(json.dumps({"train_s": seconds}))
+    runs = [(name, seed) for name in names for seed in seeds]
+
+    def done_before(name: str, seed: int) -> bool:
+        run = run_dir(out, name, seed)
+        return (run / TIMINGS_FILE).is_file() and (run / MODEL_FILE).is_file()
+
+    # A run this script finished before (its model and time kept) is not retrained unless
+    # --force: an interrupted benchmark resumes where it stopped.
+    todo = [] if skip else [r for r in runs if force or not done_before(*r)]
+
+    def finished(k: int, seconds: float) -> None:
+        # Recorded as each run ends, so that an interruption keeps the runs already done.
+        name, seed = todo[k]
+        (run_dir(out, name, seed) / TIMINGS_FILE).write_text(json.dumps({"train_s": seconds}))
         print(f"trained {name} seed {seed} in {seconds / 60:.1f} min", flush=True)
+
+    run_jobs([Job(f"training {name} seed {seed}",
+                  train_command(name, seed, run_dir(out, name, seed)),
+                  out / "logs" / f"{name}_seed{seed}.log") for name, seed in todo],
+             parallel, finished)
     timings: dict[tuple[str, int], float] = {}
-    for name in names:
-        for seed in seeds:
-            record = out / f"{name}_seed{seed}" / TIMINGS_FILE
-            if record.is_file():
-                timings[(name, seed)] = float(json.loads(record.read_text())["train_s"])
+    for name, seed in runs:
+        record = run_dir(out, name, seed) / TIMINGS_FILE
+        if record.is_file():
+            timings[(name, seed)] = float(json.loads(record.read_text())["train_s"])
     return timings
 
 
@@ -298,7 +306,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     for name in args.algos:
         for seed in args.seeds:
             agents[f"{name}_seed{seed}"] = load_trained_agent(
-                args.out / f"{name}_seed{seed}" / MODEL_FILE)
+                run_dir(args.out, name, seed) / MODEL_FILE)
     # No optimum aimed at each of the many agents' trip times: the front is interpolated.
     fronts = OptimumFronts(grid)
     start = time.perf_counter()

@@ -46,22 +46,28 @@ def _job(bench, tmp_path: Path, k: int, code: str):
 @pytest.mark.parametrize("parallel", [1, 2])
 def test_jobs_run_at_most_parallel_at_once_and_each_is_timed(bench, tmp_path, parallel):
     jobs = [_job(bench, tmp_path, k, "print('done')") for k in range(4)]
-    seconds = bench.run_jobs(jobs, parallel, poll_s=0.01)
-    assert len(seconds) == 4 and all(math.isfinite(s) and s > 0.0 for s in seconds)
+    seconds = {}
+    bench.run_jobs(jobs, parallel, seconds.__setitem__, poll_s=0.01)
+    assert sorted(seconds) == [0, 1, 2, 3]
+    assert all(math.isfinite(s) and s > 0.0 for s in seconds.values())
     seen = [int((tmp_path / f"seen{k}").read_text()) for k in range(4)]
     assert max(seen) <= parallel
     assert all((tmp_path / "logs" / f"{k}.log").read_text().strip() == "done" for k in range(4))
 
 
-def test_a_failing_job_names_itself_and_its_log(bench, tmp_path):
+def test_a_failing_job_names_itself_and_its_log_and_the_jobs_done_are_kept(bench, tmp_path):
     jobs = [_job(bench, tmp_path, 0, "pass"),
-            _job(bench, tmp_path, 1, "raise SystemExit('no such road')")]
+            _job(bench, tmp_path, 1, "raise SystemExit('no such road')"),
+            _job(bench, tmp_path, 2, "pass")]
+    done = {}
     with pytest.raises(RuntimeError, match=r"job 1 failed \(exit status 1\); its output is in "
                                            r".*1\.log"):
-        bench.run_jobs(jobs, 2, poll_s=0.01)
+        bench.run_jobs(jobs, 1, done.__setitem__, poll_s=0.01)
     assert "no such road" in (tmp_path / "logs" / "1.log").read_text()
+    # One at a time: the first was reported before the second failed, the third never ran.
+    assert list(done) == [0] and not (tmp_path / "seen2").exists()
 
 
 def test_parallel_must_be_positive(bench):
     with pytest.raises(ValueError, match=r"parallel=0: expected >= 1"):
-        bench.run_jobs([], 0)
+        bench.run_jobs([], 0, lambda k, s: None)
