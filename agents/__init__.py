@@ -11,6 +11,12 @@ Training and evaluation (``train.py`` and ``evaluate.py`` are thin wrappers)::
     from agents.evaluation import evaluate_agents, load_trained_agent, write_outputs
 
 The SB3 VecEnv adapter of the batched simulation: :class:`agents.vec_env.BatchedVecEnv`.
+How a policy's action reaches the env (:mod:`agents.wrappers`): residual control on a
+controller (``ResidualWrapper``), and the plain policy's steering gain
+(``SteeringGainWrapper``, around any single env)::
+
+    from agents.wrappers import SteeringGainWrapper
+    env = SteeringGainWrapper(gymnasium.make("TyreWear-v0"), full_range_speed=6.0)
 """
 
 from tyrewear_gym.drivers import (

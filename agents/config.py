@@ -33,7 +33,7 @@ from .optimum import unplannable
 from .routes import RANDOM_ROUTE, check_random_roads, concrete_route
 from .teacher import TEACHERS
 from .vec_env import VEC_ENV_KINDS
-from .wrappers import ResidualConfig
+from .wrappers import ResidualConfig, SteeringGain
 
 #: Algorithms by their command-line name.
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3, "a2c": A2C}
@@ -63,6 +63,8 @@ _SCHEDULED = ("learning_rate", "clip_range", "clip_range_vf")
 NOISE_TYPES = {"normal": NormalActionNoise, "ornstein-uhlenbeck": OrnsteinUhlenbeckActionNoise}
 #: The residual wrapper's name in ``env_wrapper`` (rl-baselines3-zoo's dotted-path syntax).
 RESIDUAL_WRAPPER = "agents.wrappers.ResidualWrapper"
+#: The plain policy's steering-gain wrapper's name in ``env_wrapper``.
+STEERING_WRAPPER = "agents.wrappers.SteeringGainWrapper"
 _LINEAR_SCHEDULE = re.compile(r"^lin_([0-9.eE+-]+)$")
 
 
@@ -189,6 +191,8 @@ class Hyperparams:
     policy_kwargs: the policy's keyword arguments (``activation_fn`` by name); in the file a
         mapping or a zoo string (``"dict(net_arch=[64, 64], activation_fn=nn.Tanh)"``).
     residual: :class:`ResidualConfig` when the policy corrects a controller, else None.
+    steering: :class:`SteeringGain` when a policy that drives alone steers through it, else
+        None (the env's own steering action).
     noise_type, noise_std: action noise of off-policy algorithms ("normal" or
         "ornstein-uhlenbeck", std in action units), None for none.
     callbacks: names from :data:`KNOWN_CALLBACKS` (the zoo's ``callback`` key).
@@ -203,6 +207,7 @@ class Hyperparams:
     normalize: NormalizeConfig | None = dataclasses.field(default_factory=NormalizeConfig)
     policy_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
     residual: ResidualConfig | None = None
+    steering: SteeringGain | None = None
     noise_type: str | None = None
     noise_std: float = 0.0
     callbacks: tuple[str, ...] = ()
@@ -217,8 +222,10 @@ class Hyperparams:
                                              if self.normalize else False)}
         if self.policy_kwargs:
             out["policy_kwargs"] = self.policy_kwargs
-        if self.residual:
-            out["env_wrapper"] = [{RESIDUAL_WRAPPER: dataclasses.asdict(self.residual)}]
+        wrappers = [{name: dataclasses.asdict(cfg)} for name, cfg in
+                    ((RESIDUAL_WRAPPER, self.residual), (STEERING_WRAPPER, self.steering)) if cfg]
+        if wrappers:
+            out["env_wrapper"] = wrappers
         if self.noise_type:
             out["noise_type"], out["noise_std"] = self.noise_type, self.noise_std
         if self.callbacks:
@@ -287,7 +294,7 @@ def parse_hyperparams(algo: str, entry: Mapping[str, Any], source: str = "<hyper
             raise ConfigError(f"{source}: normalize: {exc}") from None
     else:
         raise ConfigError(f"{source}: normalize={normalize!r}: expected true, false or a mapping")
-    residual = _residual(entry.get("env_wrapper"), source)
+    residual, steering = _action_wrappers(entry.get("env_wrapper"), source)
     callbacks = entry.get("callback") or []
     callbacks = [callbacks] if isinstance(callbacks, str) else callbacks
     for name in callbacks:
@@ -332,18 +339,21 @@ def parse_hyperparams(algo: str, entry: Mapping[str, Any], source: str = "<hyper
         raise ConfigError(f"{source}: env_kwargs: {exc}") from None
     return Hyperparams(n_envs=entry["n_envs"], n_timesteps=entry["n_timesteps"],
                        policy=str(entry.get("policy", "MlpPolicy")), normalize=norm,
-                       policy_kwargs=policy_kwargs, residual=residual, noise_type=noise_type,
+                       policy_kwargs=policy_kwargs, residual=residual, steering=steering,
+                       noise_type=noise_type,
                        noise_std=float(noise_std), callbacks=tuple(callbacks),
                        env_kwargs=dict(env_kwargs), algo_kwargs=algo_kwargs)
 
 
-def _residual(wrappers: Any, source: str) -> ResidualConfig | None:
-    """The residual controller of an ``env_wrapper`` entry (a name, a one-key mapping of name
-    to keyword arguments, or a list of them), as rl-baselines3-zoo reads it."""
-    if wrappers is None:
-        return None
-    residual = None
-    for wrapper in wrappers if isinstance(wrappers, list) else [wrappers]:
+def _action_wrappers(wrappers: Any, source: str
+                     ) -> tuple[ResidualConfig | None, SteeringGain | None]:
+    """The residual controller and the steering gain of an ``env_wrapper`` entry (a name, a
+    one-key mapping of name to keyword arguments, or a list of them), as rl-baselines3-zoo
+    reads it."""
+    kinds = {RESIDUAL_WRAPPER: ResidualConfig, STEERING_WRAPPER: SteeringGain}
+    found: dict[str, Any] = {}
+    for wrapper in [] if wrappers is None else (
+            wrappers if isinstance(wrappers, list) else [wrappers]):
         if isinstance(wrapper, Mapping) and len(wrapper) == 1:
             name, kwargs = next(iter(wrapper.items()))
         elif isinstance(wrapper, str):
@@ -351,14 +361,19 @@ def _residual(wrappers: Any, source: str) -> ResidualConfig | None:
         else:
             raise ConfigError(f"{source}: env_wrapper entry {wrapper!r}: expected a wrapper "
                               "name or a one-key mapping of name to keyword arguments")
-        if name != RESIDUAL_WRAPPER:
-            raise ConfigError(f"{source}: env_wrapper {name!r}: only {RESIDUAL_WRAPPER} "
-                              "is supported")
+        if name not in kinds:
+            raise ConfigError(f"{source}: env_wrapper {name!r}: expected one of {list(kinds)}")
+        if name in found:
+            raise ConfigError(f"{source}: env_wrapper {name!r} named twice")
         try:
-            residual = ResidualConfig(**(kwargs or {}))
+            found[name] = kinds[name](**(kwargs or {}))
         except (TypeError, ValueError) as exc:
             raise ConfigError(f"{source}: {name}: {exc}") from None
-    return residual
+    if len(found) > 1:
+        raise ConfigError(f"{source}: env_wrapper names both {RESIDUAL_WRAPPER} and "
+                          f"{STEERING_WRAPPER}: a residual policy steers through its controller; "
+                          "expected one of them")
+    return found.get(RESIDUAL_WRAPPER), found.get(STEERING_WRAPPER)
 
 
 #: Suffix of the hyperparameter files of policies that drive alone (``train.py --no-residual``).

@@ -45,7 +45,7 @@ from .optimum import (
     profile_controller,
 )
 from .routes import RANDOM_ROUTE
-from .wrappers import residual_action
+from .wrappers import residual_action, steering_gain_action
 
 #: Agent names evaluate.py understands besides model paths (``planner``: the optimum at the
 #: reward's price of a second, solved for each episode, :class:`~agents.optimum.Planner`).
@@ -75,7 +75,8 @@ class TrainedAgent:
     """A saved SB3 model with its observation statistics and residual controller.
 
     Normalises raw observations with the VecNormalize statistics saved beside the model and
-    adds the policy's correction to the base controller when the run was residual.
+    adds the policy's correction to the base controller when the run was residual (or applies
+    its steering gain when it drove alone through one).
     """
 
     model: Any
@@ -89,6 +90,7 @@ class TrainedAgent:
         residual = self.hyperparams.residual if self.hyperparams else None
         self._residual = residual
         self._base = residual.base() if residual is not None else None
+        self._steering = self.hyperparams.steering if self.hyperparams else None
 
     def predict(self, observation: np.ndarray, state: Any = None,
                 episode_start: np.ndarray | None = None,
@@ -102,6 +104,8 @@ class TrainedAgent:
                                            deterministic=deterministic)
         if self._residual is not None:
             action = residual_action(self._base, self._residual.scale, obs, action)
+        if self._steering is not None:
+            action = steering_gain_action(self._steering, obs, action)
         return action, state
 
     def start_episode(self, env: gym.Env) -> None:

@@ -60,6 +60,12 @@ from tyrewear_gym.envs import EnvConfig
 
 from .optimum import FrontUnavailable, Planner, reward_time_weight
 from .vec_env import BatchedVecEnv
+from .wrappers import (
+    SteeringGain,
+    SteeringGainVecEnv,
+    SteeringGainWrapper,
+    steering_gain_inverse,
+)
 
 #: The teachers ``--teacher`` accepts.
 TEACHERS = ("optimum", "cruise", "eco")
@@ -342,6 +348,22 @@ class Lesson(NamedTuple):
     rehearsal: TeacherRehearsal | None
 
 
+def steering_gain_of(venv: VecEnv | None) -> SteeringGain | None:
+    """The steering gain a training VecEnv applies to the policy's actions, if any: a
+    :class:`~agents.wrappers.SteeringGainVecEnv` in its chain of VecEnv wrappers (train.py), or
+    :class:`~agents.wrappers.SteeringGainWrapper` around its envs (rl-baselines3-zoo's
+    ``env_wrapper``)."""
+    while venv is not None:
+        if isinstance(venv, SteeringGainVecEnv):
+            return venv.steering
+        if not isinstance(venv, VecEnvWrapper):
+            break
+        venv = venv.venv
+    if venv is not None and venv.env_is_wrapped(SteeringGainWrapper)[0]:
+        return venv.get_attr("steering", indices=[0])[0]
+    return None
+
+
 def teach(model: BaseAlgorithm, config: EnvConfig, cfg: TeacherConfig, seed: int,
           clone_policy: bool = True) -> Lesson:
     """Clone ``model`` from ``cfg.teacher`` (module docstring); returns the :class:`Lesson`.
@@ -363,6 +385,9 @@ def teach(model: BaseAlgorithm, config: EnvConfig, cfg: TeacherConfig, seed: int
     obs = demo.obs.reshape(-1, demo.obs.shape[-1])
     actions = demo.actions.reshape(-1, 2)
     train_env = model.get_env()
+    steering = steering_gain_of(train_env)
+    if steering is not None:  # the policy's steering action, which the gain makes the env's
+        actions = steering_gain_inverse(steering, obs, actions)
     if isinstance(train_env, VecNormalize):
         obs = train_env.normalize_obs(obs)
     loss = clone(model, obs, actions, cfg, seed) if clone_policy else float("nan")

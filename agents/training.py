@@ -57,7 +57,7 @@ from .config import (
 from .routes import RANDOM_ROUTE, concrete_route
 from .teacher import TeacherCallback, TeacherConfig
 from .vec_env import make_vec_env
-from .wrappers import ResidualVecEnv
+from .wrappers import ResidualVecEnv, SteeringGainVecEnv
 
 CONFIG_FILE = "config.yaml"
 #: What cloning from the teacher did (``--teacher``): :class:`agents.teacher.TeacherResult`.
@@ -87,11 +87,14 @@ class RunResult:
 # ---------------------------------------------------------------------------------------------
 def make_env(cfg: TrainConfig, hp: Hyperparams, n_envs: int, seed: int,
              route: str | None = None, training: bool = True) -> VecEnv:
-    """The VecEnv an algorithm sees: cars, residual control (if any), then VecNormalize."""
+    """The VecEnv an algorithm sees: cars, residual control or the steering gain (if any),
+    then VecNormalize."""
     env_kwargs = {**run_env_kwargs(cfg, hp), "route": route or cfg.route}
     venv = make_vec_env(n_envs, env_kwargs, kind=cfg.vec_env, seed=seed)
     if hp.residual is not None:
         venv = ResidualVecEnv(venv, hp.residual)
+    if hp.steering is not None:
+        venv = SteeringGainVecEnv(venv, hp.steering)
     if hp.normalize is not None:
         n = hp.normalize
         gamma = float(hp.algo_kwargs.get("gamma", 0.99))

@@ -7,7 +7,8 @@
 Trains each algorithm once per seed with the defaults of ``train.py`` (``ppo`` and ``sac``:
 agents/hyperparams/<algo>.yml, a policy correcting a controller: the planner for PPO, the
 planner's pedal for SAC; ``ppo_plain``: ``train.py --no-residual``, SB3's PPO defaults with no
-controller inside the policy; ``ppo_teacher``: the same cloned from the optimum first,
+controller inside the policy, steering through the speed-dependent gain of
+``agents/hyperparams/ppo_plain.yml``; ``ppo_teacher``: the same cloned from the optimum first,
 ``--teacher optimum``), each run a ``train.py`` process of its own, ``--jobs`` of them at a
 time (logs in ``<out>/logs``), timing
 each run, then drives every trained final model, CruiseController, EcoController and the

@@ -15,6 +15,13 @@ TyreWear-v0:
   # VecNormalize scales the reward only: running statistics of an entry that never varied in
   # training (the air on one day, a route's flat grade) would turn its first new value into +-10.
   normalize: {norm_obs: false, norm_reward: true}
+  # The steering action is a share of the steering the car can use at its speed: its full
+  # range at rest, narrowing as 1/v^2 above 6 m/s, so that a full action asks for ~8 m/s^2 at
+  # any speed, where the env's full lock (0.6 rad) asks for 91 m/s^2 at 20 m/s. With it every
+  # seed of three finished all 20 held-out episodes on country, against 95, 40 and 90 % with
+  # the env's own steering (docs/MODEL.md section 13.3, run 41).
+  env_wrapper:
+    - agents.wrappers.SteeringGainWrapper: {full_range_speed: 6.0}
   # Half the training episodes start rolling at 0-25 m/s: from rest, every first try stalls
   # alike and teaches nothing, while a rolling car meets the road's bends and limits at once.
   # The other half start from rest, as evaluation does (trained only rolling, a policy brakes
@@ -22,9 +29,7 @@ TyreWear-v0:
   # The stall rule applies from 3 s in training (the env's default: 10 s). Discounted from the
   # start, the stall penalty at 10 s is worth 146, less than leaving the road at a bend 8 s
   # on (180), so stalling at rest looked the safer choice: one seed of three learnt it. At
-  # 3 s it is worth 296. Over three seeds on country (held out from rest, at the default 10 s)
-  # the policies finished 95, 40 and 90 % of the episodes, against 85, 0 and 95 % (docs/MODEL.md
-  # section 13.2, run 39).
+  # 3 s it is worth 296 (docs/MODEL.md section 13.2, run 39).
   env_kwargs:
     randomisation: {payload: [0.0, 300.0], initial_speed: [0.0, 25.0], standing_starts: 0.5}
     stall_grace: 3.0

@@ -5,12 +5,14 @@ from __future__ import annotations
 import dataclasses
 import json
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from agents.cli import _train_parser, build_train_config
 from agents.config import ConfigError, TrainConfig
@@ -24,10 +26,14 @@ from agents.teacher import (
     demonstrations,
     make_teacher,
     optimum_speed_time_weight,
+    steering_gain_of,
+    teach,
     training_env_config,
 )
 from agents.training import TEACHER_FILE, train
-from agents.vec_env import BatchedVecEnv
+from agents.vec_env import BatchedVecEnv, make_vec_env
+from agents.wrappers import SteeringGain, SteeringGainVecEnv, SteeringGainWrapper
+from tyrewear_gym import ENV_ID
 from tyrewear_gym.drivers import CruiseController
 from tyrewear_gym.envs import make_config
 
@@ -207,3 +213,37 @@ def test_the_teacher_needs_a_tyrewear_env():
     from stable_baselines3.common.vec_env import DummyVecEnv
     with pytest.raises(TeacherError, match="DummyVecEnv: its first env has no TyreWear-v0"):
         training_env_config(DummyVecEnv([lambda: gym.make("CartPole-v1")]))
+
+
+# -- the plain policy's steering gain -----------------------------------------------------------
+def test_the_gain_is_found_below_our_wrappers_and_around_the_zoos_envs():
+    gain = SteeringGain(5.0)
+    ours = VecNormalize(SteeringGainVecEnv(BatchedVecEnv(1, route="straight"), gain))
+    assert steering_gain_of(ours) == gain
+    zoo = DummyVecEnv([lambda: SteeringGainWrapper(gym.make(ENV_ID, route="straight"),
+                                                   full_range_speed=5.0)])
+    assert steering_gain_of(zoo) == gain
+    assert steering_gain_of(make_vec_env(1, {"route": "straight"})) is None
+
+
+def test_a_policy_steering_through_the_gain_is_taught_the_teachers_steering():
+    config = make_config(route="country")
+    how = TeacherConfig("cruise", steps=400, cars=2, epochs=1, rehearsal=1)
+    lessons = {}
+    for gain in (None, SteeringGain()):
+        venv = BatchedVecEnv(1, route="country")
+        model = PPO("MlpPolicy", venv if gain is None else SteeringGainVecEnv(venv, gain),
+                    seed=0, device="cpu", n_steps=64, batch_size=32)
+        lessons[gain] = teach(model, config, how, seed=0).rehearsal
+    plain, geared = lessons[None], lessons[SteeringGain()]
+    np.testing.assert_array_equal(plain.x, geared.x)  # the same demonstrations
+    np.testing.assert_array_equal(plain.y[:, 0], geared.y[:, 0])
+    # Through the gain, the policy's steering target is the teacher's steering action, up to
+    # the full action (the gain's reach: beyond it the target is the full action).
+    gain = SteeringGain().gain(plain.x.numpy())
+    target, want = geared.y[:, 1].numpy(), plain.y[:, 1].numpy()
+    inside = np.abs(target) < 1.0
+    assert inside.mean() > 0.9
+    np.testing.assert_allclose(gain[inside] * target[inside], want[inside], rtol=1e-5, atol=1e-7)
+    np.testing.assert_array_equal(target[~inside], np.sign(want[~inside]))
+    assert np.all(np.abs(want[~inside]) > gain[~inside])

@@ -1,4 +1,5 @@
-"""agents.wrappers: residual control on a hand-written controller or on the planner."""
+"""agents.wrappers: residual control on a hand-written controller or on the planner, and the
+plain policy's steering gain."""
 
 from __future__ import annotations
 
@@ -12,9 +13,20 @@ import tyrewear_gym
 from agents.config import TrainConfig
 from agents.optimum import Conditions, FrontSettings, Planner
 from agents.vec_env import BatchedVecEnv, make_vec_env
-from agents.wrappers import ResidualConfig, ResidualVecEnv, ResidualWrapper, residual_action
+from agents.wrappers import (
+    ResidualConfig,
+    ResidualVecEnv,
+    ResidualWrapper,
+    SteeringGain,
+    SteeringGainVecEnv,
+    SteeringGainWrapper,
+    residual_action,
+    steering_gain_action,
+    steering_gain_inverse,
+)
 from tyrewear_gym.drivers import CruiseController
 from tyrewear_gym.envs import make_config
+from tyrewear_gym.envs.observation import LAYOUT
 
 #: Two cars of differing payload on the straight: one road, two cars.
 ENV = {"route": "straight", "air_temperature": (285.0, 305.0),
@@ -129,3 +141,106 @@ def test_sacs_default_corrects_only_the_planners_pedal():
     assert hp.residual.controller == "planner" and hp.residual.steer_scale == 0.0
     # Trained at the discount's price of a second; measured on the default env's return.
     assert make_config(**hp.env_kwargs).reward.progress < make_config().reward.progress
+
+
+# ---------------------------------------------------------------------------------------------
+# The plain policy's steering gain
+# ---------------------------------------------------------------------------------------------
+GAIN = SteeringGain(full_range_speed=6.0)
+
+
+def _at_speed(v: float) -> np.ndarray:
+    obs = np.zeros(LAYOUT.size, dtype=np.float32)
+    obs[LAYOUT.slice("speed")] = v / LAYOUT.entries[0].scale
+    return obs
+
+
+@settings(max_examples=100, deadline=None)
+@given(v=st.floats(0.0, 70.0), steer=st.floats(-3.0, 3.0), pedal=st.floats(-3.0, 3.0))
+def test_a_full_steering_action_asks_for_the_same_lateral_acceleration_at_speed(v, steer,
+                                                                                 pedal):
+    got = steering_gain_action(GAIN, _at_speed(v), np.array([pedal, steer]))
+    assert got[0] == np.float32(np.clip(pedal, -1.0, 1.0))  # the pedal as it is
+    v32 = float(_at_speed(v)[0]) * LAYOUT.entries[0].scale
+    gain = 36.0 / (v32 * v32 + 36.0)
+    assert got[1] == pytest.approx(np.clip(steer, -1.0, 1.0) * gain, rel=1e-6, abs=1e-7)
+    assert abs(got[1]) <= 1.0
+    if v > 20.0:  # at speed, a full action asks for at most ~8 m/s^2 on the default car
+        full = steering_gain_action(GAIN, _at_speed(v), np.array([0.0, 1.0]))[1]
+        vehicle = make_config().vehicle
+        lateral = v32 * v32 * full * vehicle.max_steer / vehicle.wheelbase
+        assert lateral == pytest.approx(0.6 * 36.0 / vehicle.wheelbase, rel=0.1)
+
+
+@settings(max_examples=100, deadline=None)
+@given(v=st.floats(0.0, 40.0), steer=st.floats(-1.0, 1.0))
+def test_the_inverse_gives_back_the_policys_action(v, steer):
+    obs = _at_speed(v)
+    env_action = steering_gain_action(GAIN, obs, np.array([0.3, steer]))
+    back = steering_gain_inverse(GAIN, obs, env_action)
+    assert back[0] == np.float32(0.3)
+    assert back[1] == pytest.approx(steer, abs=1e-5 * (1.0 + v * v / 36.0))
+
+
+def test_an_env_action_the_gain_cannot_reach_is_clipped():
+    at_speed = _at_speed(30.0)
+    assert steering_gain_inverse(GAIN, at_speed, np.array([0.0, 0.5]))[1] == 1.0
+    assert steering_gain_inverse(GAIN, at_speed, np.array([0.0, -0.5]))[1] == -1.0
+
+
+@pytest.mark.parametrize("v0", [0.0, -1.0, float("nan"), float("inf"), True, "6"])
+def test_a_bad_full_range_speed_is_named(v0):
+    with pytest.raises(ValueError, match=rf"full_range_speed={v0!r}: expected a finite"):
+        SteeringGain(full_range_speed=v0)
+
+
+def test_the_single_env_and_the_vec_env_wrappers_steer_alike():
+    single = SteeringGainWrapper(gym.make(tyrewear_gym.ENV_ID, **ENV))
+    venv = SteeringGainVecEnv(BatchedVecEnv(1, **ENV), GAIN)
+    venv.seed(4)
+    obs_v = venv.reset()
+    obs_s, _ = single.reset(seed=4)
+    np.testing.assert_array_equal(obs_s, obs_v[0])
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        a = rng.uniform(-1, 1, 2).astype(np.float32)
+        obs_s, *_ = single.step(a)
+        obs_v, *_ = venv.step(a[None])
+        np.testing.assert_array_equal(obs_s, obs_v[0])
+    assert single.unwrapped.batch.cars.u1[0] == venv.venv.batch.cars.u1[0] != 0.0
+
+
+def test_a_hyperparameter_file_names_the_gain_and_evaluation_applies_it():
+    from agents.config import Hyperparams, parse_hyperparams
+    from agents.evaluation import TrainedAgent
+
+    entry = {"n_envs": 1, "n_timesteps": 10,
+             "env_wrapper": [{"agents.wrappers.SteeringGainWrapper": {"full_range_speed": 4.0}}]}
+    hp = parse_hyperparams("ppo", entry, "test")
+    assert hp.steering == SteeringGain(4.0) and hp.residual is None
+    assert parse_hyperparams("ppo", hp.to_yaml_dict(), "test") == hp
+
+    class _Full:
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            return np.array([0.5, 1.0], dtype=np.float32), state
+
+    agent = TrainedAgent(_Full(), hyperparams=Hyperparams(n_envs=1, n_timesteps=1,
+                                                          normalize=None, steering=GAIN))
+    action, _ = agent.predict(_at_speed(12.0))
+    np.testing.assert_allclose(action, [0.5, 36.0 / (144.0 + 36.0)], rtol=1e-6)
+
+
+@pytest.mark.parametrize(("wrappers", "message"), [
+    ([{"agents.wrappers.SteeringGainWrapper": {"full_range_speed": 0}}],
+     r"SteeringGainWrapper: SteeringGain.full_range_speed=0"),
+    (["agents.wrappers.SteeringGainWrapper", "agents.wrappers.ResidualWrapper"],
+     r"names both .* expected one of them"),
+    (["agents.wrappers.SteeringGainWrapper"] * 2, r"named twice"),
+    (["gymnasium.wrappers.ClipAction"], r"env_wrapper 'gymnasium.wrappers.ClipAction': expected"),
+])
+def test_a_bad_wrapper_entry_is_named(wrappers, message):
+    from agents.config import ConfigError, parse_hyperparams
+
+    with pytest.raises(ConfigError, match=message):
+        parse_hyperparams("ppo", {"n_envs": 1, "n_timesteps": 10, "env_wrapper": wrappers},
+                          "test")

@@ -95,6 +95,20 @@ def test_zoo_and_our_parser_agree(algo, tmp_path):
     model.get_env().close()
 
 
+def test_the_zoo_steers_the_plain_policy_through_its_gain(tmp_path):
+    from agents.config import TrainConfig
+    from agents.wrappers import SteeringGainWrapper
+
+    exp = ExperimentManager(argparse.Namespace(), "ppo", ENV_ID, str(tmp_path), seed=0,
+                            eval_freq=-1, verbose=0, device="cpu",
+                            config=str(HYPERPARAMS_DIR / "ppo_plain.yml"))
+    _, env_wrapper, *_ = exp._preprocess_hyperparams(exp.read_hyperparameters()[0])
+    wrapped = env_wrapper(gym.make(ENV_ID))
+    assert isinstance(wrapped, SteeringGainWrapper)
+    assert wrapped.steering == TrainConfig(residual=False).hyperparams().steering is not None
+    wrapped.close()
+
+
 def _run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     return subprocess.run([sys.executable, "-m", *args], cwd=cwd, env=env, capture_output=True,
