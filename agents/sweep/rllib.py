@@ -34,17 +34,21 @@ METRICS_WINDOW = 32
 
 def make_env(env_config: dict[str, Any]) -> Any:
     """The env an env runner builds: ``TyreWear-v0`` with ``env_config``'s keyword arguments
-    (``residual``: a :class:`~agents.wrappers.ResidualConfig` mapping, or None for none),
-    its episodes' tyre metrics in ``info["tyre_metrics"]``."""
+    (``residual``: a :class:`~agents.wrappers.ResidualConfig` mapping, or None for none;
+    ``steering``: a :class:`~agents.wrappers.SteeringGain` mapping for a policy that drives
+    alone, or None), its episodes' tyre metrics in ``info["tyre_metrics"]``."""
     import gymnasium as gym
 
     from agents.vec_env import EpisodeMetricsWrapper
-    from agents.wrappers import ResidualWrapper
+    from agents.wrappers import ResidualWrapper, SteeringGainWrapper
 
     kwargs = dict(env_config)
     residual = kwargs.pop("residual", None)
+    steering = kwargs.pop("steering", None)
     env = EpisodeMetricsWrapper(gym.make(tyrewear_gym.ENV_ID, **kwargs))
-    return ResidualWrapper(env, **residual) if residual is not None else env
+    if residual is not None:
+        env = ResidualWrapper(env, **residual)
+    return SteeringGainWrapper(env, **steering) if steering is not None else env
 
 
 def _callback_class() -> type:
@@ -133,7 +137,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--train-batch-size", type=int, default=4000)
     p.add_argument("--minibatch-size", type=int, default=256)
     p.add_argument("--num-epochs", type=int, default=5)
-    p.add_argument("--no-residual", action="store_true", help="learn without CruiseController")
+    p.add_argument("--no-residual", action="store_true", help="learn without CruiseController "
+                   "(steering through ppo_plain.yml's gain)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--address", default=None, help="join a Ray cluster (default: start one)")
     p.add_argument("--num-cpus", type=int, default=None)
@@ -144,6 +149,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ImportError:
         print(f"RLlib is not installed: {INSTALL_RLLIB}", file=sys.stderr)
         return 1
+    from agents.config import TrainConfig
     from agents.wrappers import ResidualConfig
 
     env_config: dict[str, Any] = {"route": args.route}
@@ -151,6 +157,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         env_config["time_limit"] = args.time_limit
     if not args.no_residual:
         env_config["residual"] = dataclasses.asdict(ResidualConfig())
+    else:  # steering as train.py --no-residual does (agents/hyperparams/ppo_plain.yml)
+        steering = TrainConfig(residual=False).hyperparams().steering
+        env_config["steering"] = dataclasses.asdict(steering) if steering else None
     if args.address is not None:
         ray.init(address=args.address)
     else:  # a Ray of its own, as sweep.py starts one

@@ -241,3 +241,18 @@ def test_rllib_ppo_trains_on_the_registered_env(local_ray):
     last = reports[-1]
     for value in (last.episode_return, last.wear_mm3_per_km, last.mean_speed_mps):
         assert math.isfinite(value)
+
+
+def test_rllibs_env_corrects_a_controller_or_steers_through_the_gain():
+    # RLlib's env runners build these; no Ray needed to check them.
+    from agents.sweep.rllib import make_env
+    from agents.wrappers import ResidualWrapper, SteeringGain, SteeringGainWrapper
+
+    residual = make_env({"route": "straight", "residual": {"controller": "cruise"}})
+    assert isinstance(residual, ResidualWrapper) and residual.residual.controller == "cruise"
+    plain = make_env({"route": "straight", "steering": {"full_range_speed": 5.0}})
+    assert isinstance(plain, SteeringGainWrapper) and plain.steering == SteeringGain(5.0)
+    bare = make_env({"route": "straight", "steering": None})
+    assert not isinstance(bare, (ResidualWrapper, SteeringGainWrapper))
+    plain.reset(seed=0)
+    assert plain.step(plain.action_space.sample())[0].shape == plain.observation_space.shape
