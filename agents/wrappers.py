@@ -25,13 +25,13 @@ Gymnasium wrapper, an SB3 VecEnv wrapper and a function (:func:`steering_gain_ac
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
+from tyrewear_gym.checks import check_fields, field, number
 from tyrewear_gym.drivers import CruiseController, EcoController
 from tyrewear_gym.envs.observation import LAYOUT
 
@@ -42,6 +42,9 @@ from .optimum import Planner
 #: (a batch, or single envs) it plans each road once, for the middle of the randomised
 #: payload and air; evaluation plans each episode's own car (``TrainedAgent.start_episode``).
 RESIDUAL_BASES = {"cruise": CruiseController, "eco": EcoController, "planner": Planner}
+#: Largest residual authority accepted, as a fraction of the action's range: at 2 a policy
+#: can turn the controller's full request into its opposite, and no further.
+MAX_RESIDUAL_SCALE: float = 2.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -58,17 +61,14 @@ class ResidualConfig:
     """
 
     controller: str = "cruise"
-    pedal_scale: float = 0.5
-    steer_scale: float = 0.1
+    pedal_scale: float = field(0.5, check=number, ge=0.0, le=MAX_RESIDUAL_SCALE)
+    steer_scale: float = field(0.1, check=number, ge=0.0, le=MAX_RESIDUAL_SCALE)
 
     def __post_init__(self) -> None:
         if self.controller not in RESIDUAL_BASES:
             raise ValueError(f"residual controller {self.controller!r}: expected one of "
                              f"{list(RESIDUAL_BASES)}")
-        for name in ("pedal_scale", "steer_scale"):
-            if not 0.0 <= getattr(self, name) <= 2.0:
-                raise ValueError(f"ResidualConfig.{name}={getattr(self, name)!r}: "
-                                 "expected 0 <= scale <= 2")
+        check_fields(self)
 
     def base(self) -> CruiseController | EcoController | Planner:
         return RESIDUAL_BASES[self.controller]()
@@ -196,14 +196,10 @@ class SteeringGain:
         its tyres give on a dry road, where the env's full lock asks for 91 m/s^2 at 20 m/s).
     """
 
-    full_range_speed: float = 6.0
+    full_range_speed: float = field(6.0, check=number, gt=0.0)
 
     def __post_init__(self) -> None:
-        v0 = self.full_range_speed
-        if not (isinstance(v0, (int, float)) and not isinstance(v0, bool)
-                and math.isfinite(v0) and v0 > 0.0):
-            raise ValueError(f"SteeringGain.full_range_speed={v0!r}: expected a finite number "
-                             "of m/s > 0")
+        check_fields(self)
 
     def gain(self, obs: np.ndarray) -> np.ndarray:
         """The steering gain at each observation's speed, ``(...)`` of ``obs`` ``(..., n)``."""

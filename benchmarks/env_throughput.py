@@ -13,6 +13,11 @@ default), at 4096 cars with twice the vehicle substeps and with the thesis' tyre
 (``TyreParams.thesis()``: lumped temperature, Archard wear, the cost of the physics before the
 real-world model), Gymnasium's ``CartPole-v1`` as the baseline, each as a ratio to CartPole,
 and the memory per car of the batched state.
+
+Every row is timed in turns with CartPole (CartPole, the row, CartPole, ...; the best of
+``--repeats`` runs of each), and its ratio is to the CartPole runs taken beside it, which the
+table prints too: on a shared machine whose speed drifts by tens of percent within a minute,
+a ratio to one CartPole rate measured at the start would measure the drift as well.
 """
 
 from __future__ import annotations
@@ -63,35 +68,23 @@ def _single_env_run(env_id: str, steps: int, seed: int = 0,
     return (lambda: steps / _timed(run, actions)), env
 
 
-def single_env_rate(env_id: str, steps: int, repeats: int, seed: int = 0,
-                    **kwargs: object) -> float:
-    """Steps per second of one environment under uniformly random actions (resets included),
-    the best of ``repeats`` runs of ``steps`` steps."""
-    timed, env = _single_env_run(env_id, steps, seed, **kwargs)
-    rate = max(timed() for _ in range(repeats))
-    env.close()
-    return rate
-
-
-def paired_single_rates(route: str, steps: int, repeats: int) -> tuple[float, float]:
-    """Steps per second of CartPole-v1 and of TyreWearEnv on ``route``, their runs taken in
-    turn (CartPole, TyreWearEnv, CartPole, ...), the best of ``repeats`` each: on a machine
-    whose other load comes and goes, both rates then see the same moments, so that their
-    ratio measures the environments rather than when each was timed."""
-    cart, cart_env = _single_env_run("CartPole-v1", steps)
-    tyre, tyre_env = _single_env_run("TyreWear-v0", steps, route=route)
-    best_cart = best_tyre = 0.0
+def paired_rates(cartpole: Callable[[], float], timed: Callable[[], float],
+                 repeats: int) -> tuple[float, float]:
+    """The best of ``repeats`` runs of ``cartpole`` and of ``timed`` (each returns its rate),
+    taken in turn (CartPole, the other, CartPole, ...): on a machine whose other load comes
+    and goes, both rates then see the same moments, so that their ratio measures the
+    environments rather than when each was timed."""
+    best_cart = best = 0.0
     for _ in range(repeats):
-        best_cart = max(best_cart, cart())
-        best_tyre = max(best_tyre, tyre())
-    cart_env.close()
-    tyre_env.close()
-    return best_cart, best_tyre
+        best_cart = max(best_cart, cartpole())
+        best = max(best, timed())
+    return best_cart, best
 
 
-def sync_vector_rate(route: str, steps: int, repeats: int, seed: int = 0) -> float:
-    """Env-steps per second of Gymnasium's SyncVectorEnv of :data:`SYNC_ENVS` TyreWearEnvs
-    (``gymnasium.make``, ``RecordEpisodeStatistics``), the best of ``repeats`` runs."""
+def sync_vector_run(route: str, steps: int, seed: int = 0) -> tuple[Callable[[], float], gym.Env]:
+    """A timed run of Gymnasium's SyncVectorEnv of :data:`SYNC_ENVS` TyreWearEnvs
+    (``gymnasium.make``, ``RecordEpisodeStatistics``), warmed up; each call returns its
+    env-steps per second."""
     env = gym.vector.SyncVectorEnv([
         lambda: gym.wrappers.RecordEpisodeStatistics(gym.make("TyreWear-v0", route=route))
         for _ in range(SYNC_ENVS)])
@@ -104,16 +97,14 @@ def sync_vector_rate(route: str, steps: int, repeats: int, seed: int = 0) -> flo
             env.step(a)  # autoreset: the next step resets the cars that ended
 
     run(actions[:20])  # warm-up
-    rate = max(len(actions) * SYNC_ENVS / _timed(run, actions) for _ in range(repeats))
-    env.close()
-    return rate
+    return (lambda: len(actions) * SYNC_ENVS / _timed(run, actions)), env
 
 
-def vector_env_rate(n: int, route: str, repeats: int, seed: int = 0,
-                    n_substeps: int | None = None, tyre: TyreParams | None = None,
-                    threads: int = 1) -> tuple[float, float]:
-    """Car-steps per second of the batched env at ``n`` cars on ``threads`` threads (the best
-    of ``repeats`` runs), and bytes of state per car."""
+def vector_env_run(n: int, route: str, seed: int = 0, n_substeps: int | None = None,
+                   tyre: TyreParams | None = None,
+                   threads: int = 1) -> tuple[Callable[[], float], TyreWearVectorEnv]:
+    """A timed run of the batched env at ``n`` cars on ``threads`` threads, warmed up; each
+    call returns its car-steps per second."""
     kwargs: dict[str, object] = {"threads": threads}
     if n_substeps is not None:
         kwargs["n_substeps"] = n_substeps
@@ -129,13 +120,17 @@ def vector_env_rate(n: int, route: str, repeats: int, seed: int = 0,
             env.step(a)
 
     run(rng.uniform(-1, 1, size=(2, n, 2)).astype(np.float32))  # warm-up
-    rate = max(steps * n / _timed(run, rng.uniform(-1, 1, size=(steps, n, 2)).astype(np.float32))
-               for _ in range(repeats))
+    actions = rng.uniform(-1, 1, size=(steps, n, 2)).astype(np.float32)
+    return (lambda: steps * n / _timed(run, actions)), env
+
+
+def state_bytes_per_car(env: TyreWearVectorEnv) -> float:
+    """Bytes of the batched state per car."""
     b = env.batch
-    state_bytes = (sum(x.nbytes for x in b.state.buffers) + b.outputs.buffer.nbytes
-                   + b._cars.nbytes + b._flags.nbytes + b._tyre_rows.nbytes + b.hint.nbytes
-                   + b.obs.nbytes + b.terms.nbytes)
-    return rate, state_bytes / n
+    total = (sum(x.nbytes for x in b.state.buffers) + b.outputs.buffer.nbytes + b._cars.nbytes
+             + b._flags.nbytes + b._tyre_rows.nbytes + b.hint.nbytes + b.obs.nbytes
+             + b.terms.nbytes)
+    return total / env.num_envs
 
 
 def _timed(run: Callable[[object], None], batch: object) -> float:
@@ -145,10 +140,11 @@ def _timed(run: Callable[[object], None], batch: object) -> float:
     return time.perf_counter() - start
 
 
-def _print_rows(rows: list[tuple[str, float, str]], cartpole: float) -> None:
-    print(f"{'environment':<30} {'rate':>12}  {'unit':<12} {'ratio to CartPole':>18}")
-    for name, rate, unit in rows:
-        print(f"{name:<30} {rate:>12,.0f}  {unit:<12} {rate / cartpole:>18.3f}")
+def _print_rows(rows: list[tuple[str, float, str, float]]) -> None:
+    print(f"{'environment':<30} {'rate':>12}  {'unit':<12} {'CartPole beside it':>19} "
+          f"{'ratio to CartPole':>18}")
+    for name, rate, unit, cartpole in rows:
+        print(f"{name:<30} {rate:>12,.0f}  {unit:<12} {cartpole:>19,.0f} {rate / cartpole:>18.3f}")
 
 
 def main() -> None:
@@ -165,31 +161,41 @@ def main() -> None:
         parser.error(f"--steps {args.steps} and --repeats {args.repeats}: expected >= 1")
     repeats = args.repeats
 
-    cartpole, single = paired_single_rates(args.route, args.steps, repeats)
-    rows = [("CartPole-v1 (baseline)", cartpole, "steps/s")]
-    rows.append((f"TyreWearEnv ({args.route})", single, "steps/s"))
+    cart, cart_env = _single_env_run("CartPole-v1", args.steps)
+    rows: list[tuple[str, float, str, float]] = []
+
+    def row(name: str, unit: str, run: tuple[Callable[[], float], gym.Env | gym.vector.VectorEnv]
+            ) -> float:
+        timed, env = run
+        cartpole, rate = paired_rates(cart, timed, repeats)
+        rows.append((name, rate, unit, cartpole))
+        env.close()
+        return rate
+
+    row("TyreWearEnv (" + args.route + ")", "steps/s",
+        _single_env_run("TyreWear-v0", args.steps, route=args.route))
     if args.single_only:
-        _print_rows(rows, cartpole)
+        _print_rows(rows)
         return
-    rows.append((f"SyncVectorEnv x {SYNC_ENVS} (wrapped)",
-                 sync_vector_rate(args.route, args.steps, repeats), "env-steps/s"))
+    row(f"SyncVectorEnv x {SYNC_ENVS} (wrapped)", "env-steps/s",
+        sync_vector_run(args.route, args.steps))
     memory = {}
     for n in VECTOR_SIZES:
-        rate, per_car = vector_env_rate(n, args.route, repeats)
-        memory[n] = per_car
-        rows.append((f"TyreWearVectorEnv x {n}", rate, "car-steps/s"))
-    default_rate = rows[-1][1]
+        timed, env = vector_env_run(n, args.route)
+        memory[n] = state_bytes_per_car(env)
+        default_rate = row(f"TyreWearVectorEnv x {n}", "car-steps/s", (timed, env))
     cores = available_cores()
     for n in THREADED_SIZES:
-        rows.append((f"  x {n}, threads={cores}",
-                     vector_env_rate(n, args.route, repeats, threads=cores)[0], "car-steps/s"))
+        row(f"  x {n}, threads={cores}", "car-steps/s",
+            vector_env_run(n, args.route, threads=cores))
     # The vehicle's substeps set the cost of a car-step; twice as many, for comparison.
     n = VECTOR_SIZES[-1]
-    more_rate = vector_env_rate(n, args.route, repeats, n_substeps=MORE_SUBSTEPS)[0]
-    rows.append((f"  x {n}, n_substeps={MORE_SUBSTEPS}", more_rate, "car-steps/s"))
-    thesis_rate = vector_env_rate(n, args.route, repeats, tyre=TyreParams.thesis())[0]
-    rows.append((f"  x {n}, TyreParams.thesis()", thesis_rate, "car-steps/s"))
-    _print_rows(rows, cartpole)
+    row(f"  x {n}, n_substeps={MORE_SUBSTEPS}", "car-steps/s",
+        vector_env_run(n, args.route, n_substeps=MORE_SUBSTEPS))
+    thesis_rate = row(f"  x {n}, TyreParams.thesis()", "car-steps/s",
+                      vector_env_run(n, args.route, tyre=TyreParams.thesis()))
+    cart_env.close()
+    _print_rows(rows)
     print(f"memory per car (batched state, 4096 cars): {memory[VECTOR_SIZES[-1]] / 1024:.2f} KiB")
     print(f"cost of the default tyre's physics over the thesis' at {n} cars: "
           f"{thesis_rate / default_rate - 1:+.1%} per car-step")

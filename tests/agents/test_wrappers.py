@@ -188,10 +188,33 @@ def test_an_env_action_the_gain_cannot_reach_is_clipped():
     assert steering_gain_inverse(GAIN, at_speed, np.array([0.0, -0.5]))[1] == -1.0
 
 
-@pytest.mark.parametrize("v0", [0.0, -1.0, float("nan"), float("inf"), True, "6"])
+@pytest.mark.parametrize("v0", [0.0, -1.0, float("nan"), float("inf")])
 def test_a_bad_full_range_speed_is_named(v0):
-    with pytest.raises(ValueError, match=rf"full_range_speed={v0!r}: expected a finite"):
+    with pytest.raises(ValueError, match=rf"SteeringGain.full_range_speed={v0!r}: expected a "
+                                         r"finite number > 0"):
         SteeringGain(full_range_speed=v0)
+
+
+@pytest.mark.parametrize("v0", [True, "6", None])
+def test_a_full_range_speed_that_is_no_number_is_named(v0):
+    # A TypeError, and a ValueError too (ArgumentTypeError), for callers that catch either.
+    with pytest.raises(TypeError, match=rf"full_range_speed={v0!r}: expected a real number"):
+        SteeringGain(full_range_speed=v0)
+    with pytest.raises(ValueError):
+        SteeringGain(full_range_speed=v0)
+
+
+@pytest.mark.parametrize("name", ["pedal_scale", "steer_scale"])
+@pytest.mark.parametrize("bad", [-0.1, 2.5, float("nan"), True, "0.5"])
+def test_a_bad_residual_scale_is_named(name, bad):
+    with pytest.raises(ValueError, match=rf"ResidualConfig.{name}={bad!r}: expected a"):
+        ResidualConfig(**{name: bad})
+
+
+def test_residual_scales_at_their_bounds_are_kept_as_floats():
+    config = ResidualConfig(pedal_scale=0, steer_scale=2)
+    assert (config.pedal_scale, config.steer_scale) == (0.0, 2.0)
+    assert isinstance(config.pedal_scale, float)
 
 
 def test_the_single_env_and_the_vec_env_wrappers_steer_alike():

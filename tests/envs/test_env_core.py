@@ -107,9 +107,42 @@ def test_one_thread_and_two_give_bit_identical_steps():
     assert not _identical(one, _drive(256, 1, 300, seed=1))
 
 
-@pytest.mark.parametrize("n, threads", [(5, 3), (7, 4)])
+@pytest.mark.parametrize("n, threads", [(5, 3), (7, 4), (45, 2)])
 def test_uneven_parts_are_bit_identical_too(n, threads):
+    # Fewer cars than parts (one car a part), and 45 cars in 8 parts of 5 or 6.
     assert _identical(_drive(n, 1, 40), _drive(n, threads, 40))
+
+
+def test_the_threads_share_out_every_part_once():
+    calls = []
+
+    def record(lo, hi, *args):
+        calls.append((lo, hi, args))
+        return 7 if lo == 11 else -1
+
+    assert core.run_parts(record, 45, 2, ("x",)) == 7  # the largest value returned
+    assert sorted(calls) == [(0, 5, ("x",)), (5, 11, ("x",)), (11, 16, ("x",)),
+                             (16, 22, ("x",)), (22, 28, ("x",)), (28, 33, ("x",)),
+                             (33, 39, ("x",)), (39, 45, ("x",))]
+    calls.clear()
+    assert core.run_parts(record, 3, 2, ()) == -1  # never an empty part
+    assert sorted(calls) == [(0, 1, ()), (1, 2, ()), (2, 3, ())]
+    calls.clear()
+    core.run_parts(record, 45, 1, ())  # one thread: one call over every car
+    assert calls == [(0, 45, ())]
+
+
+def test_tyre_life_on_threads_is_bit_identical():
+    lives = []
+    for threads in (1, 2):
+        env = TyreWearVectorEnv(num_envs=45, threads=threads, route="oval")
+        env.reset(seed=3)
+        for a in np.random.default_rng(0).uniform(-1, 1, size=(20, 45, 2)):
+            env.step(a)
+        lives.append(env.batch.tyre_life())
+    assert all(np.isfinite(life.km).all() for life in lives)
+    assert lives[0].km.tobytes() == lives[1].km.tobytes()
+    assert lives[0].now_km.tobytes() == lives[1].now_km.tobytes()
 
 
 def test_threads_default_by_batch_size():

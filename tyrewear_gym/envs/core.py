@@ -11,6 +11,7 @@ from __future__ import annotations
 import collections
 import math
 import os
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
 
@@ -306,15 +307,17 @@ def wheel_life(i, w, scalars, wheels, cars, tyre_rows, tc, control_period):
                     _life_km(wear, dq / step_distance, tc))
 
 
-@kernel
-def tyre_life_kernel(scalars, wheels, cars, tyre_rows, consts, km, now_km):
-    """Every car's :data:`TyreLife` into ``km`` and ``now_km`` (n, 4)."""
+@_kernel_nogil
+def tyre_life_kernel(lo, hi, scalars, wheels, cars, tyre_rows, consts, km, now_km):
+    """Cars ``lo`` to ``hi - 1``'s :data:`TyreLife` into ``km`` and ``now_km`` (n, 4); returns
+    -1, as every kernel :func:`run_parts` runs does when all went well."""
     records = unpack_step_records(consts)
     tc, control_period = records.tyre, records.step.control_period
-    for i in range(km.shape[0]):
+    for i in range(lo, hi):
         for w in range(N_WHEELS):
             life = wheel_life(i, w, scalars, wheels, cars, tyre_rows, tc, control_period)
             km[i, w], now_km[i, w] = life.km, life.now_km
+    return -1
 
 
 def available_cores() -> int:
@@ -334,29 +337,54 @@ def batch_threads(n: int, threads: int | None) -> int:
     return max(min(threads, n), 1)
 
 
-#: The worker threads of threaded steps (the calling thread steps the first part itself),
-#: made on first use and shared by every batch of the process, with the id of the process that
-#: made them: a forked child (AsyncVectorEnv's workers) inherits the pool but not its threads,
-#: and would wait on it for ever.
+#: The worker threads of :func:`run_parts` (the calling thread runs parts itself), made on
+#: first use and shared by every batch of the process, with the id of the process that made
+#: them: a forked child (AsyncVectorEnv's workers) inherits the pool but not its threads, and
+#: would wait on it for ever.
 _POOL: list[ThreadPoolExecutor] = []
 _POOL_PID: list[int] = []
+#: Parts per thread that :func:`run_parts` cuts a batch into. The threads take the parts in
+#: turn as each finishes one, so a thread whose cars happen to cost more (sliding, limiters
+#: acting), or whose core is busier, does not keep the others waiting; a part costs one call
+#: of the kernel, a few microseconds against the milliseconds of a part of a large batch.
+PARTS_PER_THREAD: int = 4
 
 
-def _step_threaded(n: int, threads: int, args: tuple) -> int:
-    """:func:`env_step_kernel` over ``n`` cars in ``threads`` contiguous parts at once; its
-    return value (every part checks all actions, so all return the same)."""
+def _take_parts(kernel: Callable[..., int], parts: collections.deque, args: tuple) -> int:
+    """``kernel`` over the ``(lo, hi)`` parts this thread takes from ``parts`` (a deque's
+    ``popleft`` is atomic: no part runs twice); the largest value it returned (-1 if this
+    thread took none)."""
+    result = -1
+    while True:
+        try:
+            lo, hi = parts.popleft()
+        except IndexError:
+            return result
+        result = max(result, kernel(lo, hi, *args))
+
+
+def run_parts(kernel: Callable[..., int], n: int, threads: int, args: tuple) -> int:
+    """``kernel(lo, hi, *args)`` over cars ``0`` to ``n - 1`` on ``threads`` threads, in
+    contiguous parts; the largest value it returned (-1 where all went well).
+
+    ``kernel`` must release the GIL, and each car's work must read and write only that car's
+    columns: then any number of threads gives bit-identical results to one.
+    """
+    if threads == 1:
+        return kernel(0, n, *args)
     pid = os.getpid()
     if not _POOL or _POOL_PID[0] != pid or _POOL[0]._max_workers < threads - 1:
         _POOL[:] = [ThreadPoolExecutor(max_workers=threads - 1,
                                        thread_name_prefix="tyrewear-step")]
         _POOL_PID[:] = [pid]
-    bounds = [n * k // threads for k in range(threads + 1)]
-    parts = [_POOL[0].submit(env_step_kernel, bounds[k], bounds[k + 1], *args)
-             for k in range(1, threads)]
-    bad = env_step_kernel(bounds[0], bounds[1], *args)
-    for part in parts:
-        bad = max(bad, part.result())
-    return bad
+    count = min(threads * PARTS_PER_THREAD, n)
+    bounds = [n * k // count for k in range(count + 1)]
+    parts = collections.deque(zip(bounds[:-1], bounds[1:]))
+    helpers = [_POOL[0].submit(_take_parts, kernel, parts, args) for _ in range(threads - 1)]
+    result = _take_parts(kernel, parts, args)
+    for helper in helpers:
+        result = max(result, helper.result())
+    return result
 
 
 class CarBatch:
@@ -430,7 +458,8 @@ class CarBatch:
         episode's wear per km so far, ``now_km`` at the last step's (:data:`TyreLife`)."""
         km, now_km = np.empty((self.n, N_WHEELS)), np.empty((self.n, N_WHEELS))
         scalars, wheels = self.state.buffers
-        tyre_life_kernel(scalars, wheels, self._cars, self._tyre_rows, self._consts, km, now_km)
+        run_parts(tyre_life_kernel, self.n, self.threads,
+                  (scalars, wheels, self._cars, self._tyre_rows, self._consts, km, now_km))
         return TyreLife(km, now_km)
 
     @property
@@ -518,10 +547,7 @@ class CarBatch:
             # one car's pedal with another's steering.
             raise ValueError(f"actions of shape {np.shape(actions)}: expected ({self.n}, 2), "
                              "one (pedal, steering) row per car")
-        if self.threads == 1:
-            bad = env_step_kernel(0, self.n, a, *self._step_args)
-        else:
-            bad = _step_threaded(self.n, self.threads, (a, *self._step_args))
+        bad = run_parts(env_step_kernel, self.n, self.threads, (a, *self._step_args))
         if bad >= 0:
             raise bad_action_error(a, bad)
 

@@ -14,7 +14,7 @@ import dataclasses
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._jit import kernel
+from .._jit import kernel, kernel_inline
 from ._arrays import broadcast_inputs, require_positive, shaped
 from .brush import brush_kernel
 from .friction import friction_kernel
@@ -60,11 +60,15 @@ def tyre_force_kernel(vx: float, vy: float, vc: float, fz: float, pressure: floa
     return TyreForces(b.fx, b.fy, mu_k, b.psi, b.fz_slide, vs)
 
 
-@kernel
+@kernel_inline
 def tyre_step_kernel(temperature: float, carcass_temperature: float, wear_volume: float,
                      friction_work: float, vx: float, vy: float, vc: float, fz: float,
                      t_air: float, surface: float, dt: float, c) -> TyreStep:
     """Advance one tyre by ``dt`` seconds.
+
+    Inlined into its callers (the vehicle's substep calls it for every wheel): as a call it
+    would take its forty-odd constants as arguments each time, which cost an eighth of the
+    batched step (``benchmarks/env_throughput.py``).
 
     Args:
         temperature, carcass_temperature, wear_volume, friction_work: the state, K, K, m^3, J

@@ -1,0 +1,154 @@
+"""The batched step of this checkout against another revision's, timed in the same process.
+
+    python benchmarks/revision_speed.py [--against REV] [--cars N] [--threads 1 2]
+                                        [--rounds K] [--steps S] [--route NAME] [--env-step]
+
+On a shared machine whose speed drifts by tens of percent within a minute, a benchmark run
+before a change and one after it mostly measure the drift. This script loads both versions of
+the package at once: ``REV``'s (default ``HEAD``, the last commit) from ``git archive`` under a
+name of its own, and this checkout's. It steps a batch of each in turns (``REV``, this
+checkout, ``REV``, ...; ``--steps`` random-action steps a round, from the same reset) and
+prints the best rate of each, in car-steps per second of :meth:`CarBatch.step` (the compiled
+step: no info, no autoreset; with ``--env-step``, ``TyreWearVectorEnv.step`` with its info and
+autoreset), and their ratio, for each thread count.
+
+It first checks that the two give bit-identical observations, rewards and states over a drive
+with resets on every action mode it times, and says so: a change meant only to be faster must
+print ``identical``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import io
+import os
+import re
+import subprocess
+import sys
+import tarfile
+import tempfile
+import time
+import warnings
+from pathlib import Path
+from types import ModuleType
+
+# numpy's BLAS must not spread out; the step's threads are set per batch.
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+import tyrewear_gym  # noqa: E402
+from tyrewear_gym.envs import vector_env as current_vector_env  # noqa: E402
+
+REPO = Path(__file__).resolve().parent.parent
+PACKAGE = "tyrewear_gym"
+#: Steps of the bit-identity drive, and its batch (resets happen within it).
+CHECK_STEPS = 150
+CHECK_CARS = 64
+
+
+def load_revision(rev: str, into: Path) -> ModuleType:
+    """``rev``'s package, extracted into ``into`` under the name ``tyrewear_gym_<commit>`` (its
+    own imports of ``tyrewear_gym`` renamed alike), imported; its ``envs.vector_env``."""
+    commit = subprocess.run(["git", "rev-parse", "--short", rev], cwd=REPO, check=True,
+                            capture_output=True, text=True).stdout.strip()
+    archive = subprocess.run(["git", "archive", commit, PACKAGE], cwd=REPO, check=True,
+                             capture_output=True).stdout
+    with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+        tar.extractall(into, filter="data")
+    name = f"{PACKAGE}_{commit}"
+    (into / PACKAGE).rename(into / name)
+    pattern = re.compile(rf"\b{PACKAGE}\b")
+    for path in (into / name).rglob("*.py"):
+        path.write_text(pattern.sub(name, path.read_text()))
+    sys.path.insert(0, str(into))
+    with warnings.catch_warnings():
+        # Its __init__ registers TyreWear-v0 over this checkout's: nothing here makes one.
+        warnings.simplefilter("ignore")
+        return importlib.import_module(f"{name}.envs.vector_env")
+
+
+def drive(module: ModuleType, n: int, steps: int, **kwargs: object) -> list[np.ndarray]:
+    """Observations, rewards and final state of ``steps`` random-action steps of ``n`` cars."""
+    env = module.TyreWearVectorEnv(num_envs=n, **kwargs)
+    env.reset(seed=0)
+    actions = np.random.default_rng(1).uniform(-1, 1, size=(steps, n, 2)).astype(np.float32)
+    out = []
+    for a in actions:
+        obs, reward, *_ = env.step(a)
+        out += [obs, reward]
+    return out + [x.copy() for x in env.batch.state.buffers] + [env.batch.outputs.buffer.copy()]
+
+
+def identical(a: list[np.ndarray], b: list[np.ndarray]) -> bool:
+    return len(a) == len(b) and all(x.tobytes() == y.tobytes() for x, y in zip(a, b))
+
+
+def timed_rates(modules: dict[str, ModuleType], n: int, threads: int, route: str, steps: int,
+                rounds: int, env_step: bool) -> dict[str, float]:
+    """The best car-steps per second of each module's ``CarBatch.step`` (``env_step``: its
+    ``TyreWearVectorEnv.step``), timed in turns."""
+    actions = np.random.default_rng(0).uniform(-1, 1, size=(steps, n, 2))
+    if env_step:
+        actions = actions.astype(np.float32)  # the env's action space
+    steppers = {}
+    for label, module in modules.items():
+        env = module.TyreWearVectorEnv(num_envs=n, route=route, threads=threads)
+        env.reset(seed=0)
+        step = env.step if env_step else env.batch.step
+        for a in actions[:2]:  # warm-up
+            step(a)
+        steppers[label] = env, step
+    best = dict.fromkeys(modules, 0.0)
+    for _ in range(rounds):
+        for label, (env, step) in steppers.items():
+            env.reset(seed=0)
+            start = time.perf_counter()
+            for a in actions:
+                step(a)
+            best[label] = max(best[label], steps * n / (time.perf_counter() - start))
+    return best
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--against", default="HEAD", help="the git revision to compare with")
+    parser.add_argument("--cars", type=int, default=4096, help="cars in each batch")
+    parser.add_argument("--threads", type=int, nargs="+", default=[1, 2],
+                        help="thread counts to time")
+    parser.add_argument("--rounds", type=int, default=10, help="timed rounds; the best counts")
+    parser.add_argument("--steps", type=int, default=30, help="steps of a timed round")
+    parser.add_argument("--route", default="country", help="route of the cars")
+    parser.add_argument("--env-step", action="store_true",
+                        help="time TyreWearVectorEnv.step (info, autoreset), not CarBatch.step")
+    args = parser.parse_args()
+    for flag in ("cars", "rounds", "steps"):
+        if getattr(args, flag) < 1:
+            parser.error(f"--{flag} {getattr(args, flag)}: expected >= 1")
+    if min(args.threads) < 1:
+        parser.error(f"--threads {args.threads}: expected counts >= 1")
+
+    with tempfile.TemporaryDirectory(prefix="revision_speed_") as tmp:
+        old = load_revision(args.against, Path(tmp))
+        modules = {args.against: old, "this checkout": current_vector_env}
+        what = "TyreWearVectorEnv.step" if args.env_step else "CarBatch.step"
+        print(f"{what}, {args.against} against this checkout ({tyrewear_gym.__file__}), "
+              f"{args.cars} cars on {args.route}, best of {args.rounds} rounds of {args.steps} "
+              "steps")
+        for mode in ("torque", "slip"):
+            same = identical(drive(old, CHECK_CARS, CHECK_STEPS, action_mode=mode),
+                             drive(current_vector_env, CHECK_CARS, CHECK_STEPS,
+                                   action_mode=mode))
+            print(f"  {mode} actions, {CHECK_CARS} cars, {CHECK_STEPS} steps: "
+                  f"{'identical' if same else 'DIFFERENT'}")
+        print(f"{'threads':>7} {args.against:>16} {'this checkout':>16} {'ratio':>7}")
+        for threads in args.threads:
+            rates = timed_rates(modules, args.cars, threads, args.route, args.steps,
+                                args.rounds, args.env_step)
+            base, new = rates[args.against], rates["this checkout"]
+            print(f"{threads:>7} {base:>16,.0f} {new:>16,.0f} {new / base:>7.3f}")
+
+
+if __name__ == "__main__":
+    main()
