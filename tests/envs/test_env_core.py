@@ -217,3 +217,20 @@ def test_tyre_life_is_inf_after_a_reset_and_finite_once_worn():
     assert np.isfinite(life.km).all() and np.isfinite(life.now_km).all()
     batch.reset(np.array([1]), [np.random.default_rng(i) for i in range(2)])
     assert np.isfinite(batch.tyre_life_km[0]).all() and np.isinf(batch.tyre_life_km[1]).all()
+
+
+def test_each_preview_entry_is_read_once_at_its_own_station():
+    from tyrewear_gym.envs import observation as ob
+    ahead, slots = core._PREVIEW_AHEAD, core._PREVIEW_SLOTS
+    assert len(set(ahead.tolist())) == len(ahead) == 8  # the 14 distances share 8 stations
+    read = {}
+    for station, row in zip(ahead, slots):
+        for entry in row[row >= 0]:
+            assert entry not in read
+            read[int(entry)] = float(station)
+    expected = {}
+    for start, preview in ((ob.I_CURVATURE, ob.CURVATURE_PREVIEW_M),
+                           (ob.I_SPEED_LIMIT, ob.SPEED_LIMIT_PREVIEW_M),
+                           (ob.I_GRADE, ob.GRADE_PREVIEW_M)):
+        expected.update({start + j: d for j, d in enumerate(preview)})
+    assert read == expected

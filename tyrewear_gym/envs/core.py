@@ -49,10 +49,24 @@ EPISODE_WEAR_RATE_MIN_DISTANCE: float = 100.0
 #: Distance short of the finish that counts as finished, m (the projection's resolution).
 FINISH_TOLERANCE: float = 0.5
 
-_CURVATURE_PREVIEW = np.array(ob.CURVATURE_PREVIEW_M)
-_SPEED_LIMIT_PREVIEW = np.array(ob.SPEED_LIMIT_PREVIEW_M)
-_GRADE_PREVIEW = np.array(ob.GRADE_PREVIEW_M)
 _OBS_OFFSET, _OBS_SCALE = ob.LAYOUT.scales()
+
+
+def _preview_slots() -> tuple[np.ndarray, np.ndarray]:
+    """The observation's preview stations, each once (the three previews share most of their
+    14 look-ahead distances: 8 stations in all), and for each station the observation entries
+    of the curvature, speed limit and grade read there (-1 where that preview has none)."""
+    previews = (ob.CURVATURE_PREVIEW_M, ob.SPEED_LIMIT_PREVIEW_M, ob.GRADE_PREVIEW_M)
+    starts = (ob.I_CURVATURE, ob.I_SPEED_LIMIT, ob.I_GRADE)
+    stations = sorted(set().union(*previews))
+    slots = [[start + preview.index(d) if d in preview else -1
+              for preview, start in zip(previews, starts)] for d in stations]
+    return np.array(stations, dtype=np.float64), np.array(slots, dtype=np.int64)
+
+
+#: Look-ahead distances sampled for the observation, m, and per station its entries of
+#: curvature, speed limit and grade (columns; -1: not read there).
+_PREVIEW_AHEAD, _PREVIEW_SLOTS = _preview_slots()
 
 
 class Cars(NamedTuple):
@@ -116,13 +130,17 @@ def _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, ti
     _put(obs, i, ob.I_OFFSET, cars[C_OFFSET, i])
     _put(obs, i, ob.I_HEADING, cars[C_HEADING_ERROR, i])
     s = cars[C_S_LOCAL, i]
-    for j in range(_CURVATURE_PREVIEW.shape[0]):
-        _put(obs, i, ob.I_CURVATURE + j, sample_profile(ra, s + _CURVATURE_PREVIEW[j]).curvature)
-    for j in range(_SPEED_LIMIT_PREVIEW.shape[0]):
-        _put(obs, i, ob.I_SPEED_LIMIT + j,
-             sample_profile(ra, s + _SPEED_LIMIT_PREVIEW[j]).speed_limit)
-    for j in range(_GRADE_PREVIEW.shape[0]):
-        _put(obs, i, ob.I_GRADE + j, sample_profile(ra, s + _GRADE_PREVIEW[j]).grade)
+    for k in range(_PREVIEW_AHEAD.shape[0]):
+        # One sample per station serves every preview that reads there.
+        road = sample_profile(ra, s + _PREVIEW_AHEAD[k])
+        curvature, speed_limit, grade = (_PREVIEW_SLOTS[k, 0], _PREVIEW_SLOTS[k, 1],
+                                         _PREVIEW_SLOTS[k, 2])
+        if curvature >= 0:
+            _put(obs, i, curvature, road.curvature)
+        if speed_limit >= 0:
+            _put(obs, i, speed_limit, road.speed_limit)
+        if grade >= 0:
+            _put(obs, i, grade, road.grade)
     total = 0.0
     for w in range(N_WHEELS):
         _put(obs, i, ob.I_TEMPERATURE + w, wheels[vs.W_TEMPERATURE, i, w])
