@@ -14,15 +14,18 @@ default), at 4096 cars with twice the vehicle substeps and with the thesis' tyre
 real-world model), Gymnasium's ``CartPole-v1`` as the baseline, each as a ratio to CartPole,
 and the memory per car of the batched state.
 
-Every row is timed in turns with CartPole (CartPole, the row, CartPole, ...; the best of
-``--repeats`` runs of each), and its ratio is to the CartPole runs taken beside it, which the
-table prints too: on a shared machine whose speed drifts by tens of percent within a minute,
-a ratio to one CartPole rate measured at the start would measure the drift as well.
+Every row is timed in turns with CartPole (CartPole, the row, CartPole, ...; ``--repeats`` runs
+of the row), and its ratio is the median over its runs of each run's rate over the CartPole
+runs either side of it (:func:`paired_rates`). The table prints the best run of each too. On
+a shared machine whose speed drifts by tens of percent within a minute, a ratio to one
+CartPole rate measured at the start, or of two best runs taken at different moments, would
+measure the drift as well.
 """
 
 from __future__ import annotations
 
 import argparse
+import collections
 import os
 import time
 from collections.abc import Callable
@@ -68,17 +71,29 @@ def _single_env_run(env_id: str, steps: int, seed: int = 0,
     return (lambda: steps / _timed(run, actions)), env
 
 
+#: A row's rates and its ratio to CartPole: ``cartpole`` and ``rate`` the best of their runs;
+#: ``ratio`` the median over the row's runs of each run's rate over the mean of the two CartPole
+#: runs either side of it.
+PairedRates = collections.namedtuple("PairedRates", ["cartpole", "rate", "ratio"])  # noqa: PYI024
+
+
 def paired_rates(cartpole: Callable[[], float], timed: Callable[[], float],
-                 repeats: int) -> tuple[float, float]:
-    """The best of ``repeats`` runs of ``cartpole`` and of ``timed`` (each returns its rate),
-    taken in turn (CartPole, the other, CartPole, ...): on a machine whose other load comes
-    and goes, both rates then see the same moments, so that their ratio measures the
-    environments rather than when each was timed."""
-    best_cart = best = 0.0
+                 repeats: int) -> PairedRates:
+    """``repeats`` runs of ``timed``, each between two runs of ``cartpole`` (CartPole, the row,
+    CartPole, the row, ..., CartPole; each call returns its rate).
+
+    On a machine whose other load comes and goes, a run and the CartPole runs either side of
+    it see the same moments, so their ratio measures the environments rather than when each
+    was timed; the median of those ratios lets no single disturbed run decide. The best of
+    either's runs (timeit's convention) would pair moments apart.
+    """
+    carts = [cartpole()]
+    rates = []
     for _ in range(repeats):
-        best_cart = max(best_cart, cartpole())
-        best = max(best, timed())
-    return best_cart, best
+        rates.append(timed())
+        carts.append(cartpole())
+    ratios = [rate / (0.5 * (carts[k] + carts[k + 1])) for k, rate in enumerate(rates)]
+    return PairedRates(max(carts), max(rates), float(np.median(ratios)))
 
 
 def sync_vector_run(route: str, steps: int, seed: int = 0) -> tuple[Callable[[], float], gym.Env]:
@@ -140,20 +155,23 @@ def _timed(run: Callable[[object], None], batch: object) -> float:
     return time.perf_counter() - start
 
 
-def _print_rows(rows: list[tuple[str, float, str, float]]) -> None:
+def _print_rows(rows: list[tuple[str, str, PairedRates]]) -> None:
     print(f"{'environment':<30} {'rate':>12}  {'unit':<12} {'CartPole beside it':>19} "
           f"{'ratio to CartPole':>18}")
-    for name, rate, unit, cartpole in rows:
-        print(f"{name:<30} {rate:>12,.0f}  {unit:<12} {cartpole:>19,.0f} {rate / cartpole:>18.3f}")
+    for name, unit, paired in rows:
+        print(f"{name:<30} {paired.rate:>12,.0f}  {unit:<12} {paired.cartpole:>19,.0f} "
+              f"{paired.ratio:>18.3f}")
+    print("rates: the best run of each; ratio: the median of each run's rate over the "
+          "CartPole runs either side of it")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20_000, help="steps per single-env run")
     parser.add_argument("--route", default="country", help="route of TyreWearEnv")
-    parser.add_argument("--repeats", type=int, default=3,
-                        help="timed runs of each measurement; the best is reported (as timeit "
-                             "does: slower runs measure the machine's other work)")
+    parser.add_argument("--repeats", type=int, default=5,
+                        help="timed runs of each row, each between two CartPole runs (the rates "
+                             "printed are the best runs, the ratio the median run's)")
     parser.add_argument("--single-only", action="store_true",
                         help="only the single env's row against CartPole (a quick check)")
     args = parser.parse_args()
@@ -162,15 +180,15 @@ def main() -> None:
     repeats = args.repeats
 
     cart, cart_env = _single_env_run("CartPole-v1", args.steps)
-    rows: list[tuple[str, float, str, float]] = []
+    rows: list[tuple[str, str, PairedRates]] = []
 
     def row(name: str, unit: str, run: tuple[Callable[[], float], gym.Env | gym.vector.VectorEnv]
             ) -> float:
         timed, env = run
-        cartpole, rate = paired_rates(cart, timed, repeats)
-        rows.append((name, rate, unit, cartpole))
+        paired = paired_rates(cart, timed, repeats)
+        rows.append((name, unit, paired))
         env.close()
-        return rate
+        return paired.rate
 
     row("TyreWearEnv (" + args.route + ")", "steps/s",
         _single_env_run("TyreWear-v0", args.steps, route=args.route))
