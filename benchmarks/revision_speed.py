@@ -36,6 +36,7 @@ from types import ModuleType
 # numpy's BLAS must not spread out; the step's threads are set per batch.
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
 import tyrewear_gym  # noqa: E402
@@ -62,11 +63,17 @@ def load_revision(rev: str, into: Path) -> ModuleType:
     pattern = re.compile(rf"\b{PACKAGE}\b")
     for path in (into / name).rglob("*.py"):
         path.write_text(pattern.sub(name, path.read_text()))
+    # Its __init__ registers TyreWear-v0 over this checkout's: the registry is put back after.
+    registered = dict(gym.envs.registry)
     sys.path.insert(0, str(into))
-    with warnings.catch_warnings():
-        # Its __init__ registers TyreWear-v0 over this checkout's: nothing here makes one.
-        warnings.simplefilter("ignore")
-        return importlib.import_module(f"{name}.envs.vector_env")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return importlib.import_module(f"{name}.envs.vector_env")
+    finally:
+        sys.path.remove(str(into))
+        gym.envs.registry.clear()
+        gym.envs.registry.update(registered)
 
 
 def drive(module: ModuleType, n: int, steps: int, **kwargs: object) -> list[np.ndarray]:
@@ -130,7 +137,13 @@ def main() -> None:
         parser.error(f"--threads {args.threads}: expected counts >= 1")
 
     with tempfile.TemporaryDirectory(prefix="revision_speed_") as tmp:
-        old = load_revision(args.against, Path(tmp))
+        try:
+            old = load_revision(args.against, Path(tmp))
+        except (subprocess.CalledProcessError, FileNotFoundError) as error:
+            detail = getattr(error, "stderr", None) or str(error)
+            detail = detail.decode() if isinstance(detail, bytes) else detail
+            parser.error(f"--against {args.against!r}: expected a git revision of the "
+                         f"checkout at {REPO} that has the package ({detail.strip()})")
         modules = {args.against: old, "this checkout": current_vector_env}
         what = "TyreWearVectorEnv.step" if args.env_step else "CarBatch.step"
         print(f"{what}, {args.against} against this checkout ({tyrewear_gym.__file__}), "
