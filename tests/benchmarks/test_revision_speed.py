@@ -3,7 +3,6 @@ it refuses."""
 
 from __future__ import annotations
 
-import importlib.util
 import re
 import shutil
 import sys
@@ -16,18 +15,14 @@ import pytest
 from tyrewear_gym.envs import vector_env
 
 ROOT = Path(__file__).resolve().parents[2]
-SCRIPT = ROOT / "benchmarks" / "revision_speed.py"
 
 pytestmark = pytest.mark.skipif(shutil.which("git") is None or not (ROOT / ".git").exists(),
                                 reason="needs the git checkout")
 
 
 @pytest.fixture(scope="module")
-def bench():
-    spec = importlib.util.spec_from_file_location("revision_speed", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def bench(load_script):
+    return load_script("revision_speed")
 
 
 def test_the_revision_is_its_own_package_with_its_imports_renamed(bench, tmp_path):
