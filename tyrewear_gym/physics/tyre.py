@@ -68,7 +68,7 @@ def tyre_step_kernel(temperature: float, carcass_temperature: float, wear_volume
 
     Inlined into its callers (the vehicle's substep calls it for every wheel): as a call it
     would take its forty-odd constants as arguments each time, which cost an eighth of the
-    batched step (``benchmarks/env_throughput.py``).
+    batched step (``benchmarks/revision_speed.py`` against the commit before it).
 
     Args:
         temperature, carcass_temperature, wear_volume, friction_work: the state, K, K, m^3, J
