@@ -60,3 +60,6 @@ kernel = njit(cache=True, error_model="numpy")
 #: vehicle's substep, whose calls would otherwise pay reference counting on every array they
 #: take, several times a substep.
 kernel_inline = njit(cache=True, error_model="numpy", inline="always")
+#: ``@kernel`` that releases the GIL, for the kernels that threads run on parts of a batch at
+#: once (``envs.core.run_parts``).
+kernel_nogil = njit(cache=True, error_model="numpy", nogil=True)

@@ -16,9 +16,8 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
-from .._jit import kernel, kernel_inline
+from .._jit import kernel, kernel_inline, kernel_nogil
 from .._packed import PackedRecords
 from ..physics.constants import M_PER_KM, MM3_PER_M3
 from ..physics.params import TyreParams
@@ -183,10 +182,6 @@ STEP_RECORDS = PackedRecords(
 unpack_step_records = STEP_RECORDS.unpack
 
 
-#: ``@kernel`` that releases the GIL: for the step, which threads run on parts of a batch.
-_kernel_nogil = njit(cache=True, error_model="numpy", nogil=True)
-
-
 @kernel
 def observe_kernel(scalars, wheels, outputs, cars, tyre_rows, route, index, finish, time_limit,
                    obs):
@@ -197,7 +192,7 @@ def observe_kernel(scalars, wheels, outputs, cars, tyre_rows, route, index, fini
                            time_limit, finish)
 
 
-@_kernel_nogil
+@kernel_nogil
 def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre_rows, hint,
                     obs, terms, consts, route_table):
     """One environment step of cars ``lo`` to ``hi - 1``: drive, locate on the route, reward,
@@ -325,7 +320,7 @@ def wheel_life(i, w, scalars, wheels, cars, tyre_rows, tc, control_period):
                     _life_km(wear, dq / step_distance, tc))
 
 
-@_kernel_nogil
+@kernel_nogil
 def tyre_life_kernel(lo, hi, scalars, wheels, cars, tyre_rows, consts, km, now_km):
     """Cars ``lo`` to ``hi - 1``'s :data:`TyreLife` into ``km`` and ``now_km`` (n, 4); returns
     -1, as every kernel :func:`run_parts` runs does when all went well."""
