@@ -181,11 +181,6 @@ class ResidualVecEnv(_ObservingVecEnv):
         return residual_action(self._base, self.residual.scale, obs, actions)
 
 
-#: Where the forward speed sits in the observation, and its scale (observation.LAYOUT).
-_SPEED = LAYOUT.slice("speed").start
-_SPEED_SCALE = LAYOUT.entries[0].scale
-
-
 @dataclasses.dataclass(frozen=True)
 class SteeringGain:
     """The plain policy's steering gain: ``steer = a[1] v0^2 / (v^2 + v0^2)``.
@@ -203,7 +198,7 @@ class SteeringGain:
 
     def gain(self, obs: np.ndarray) -> np.ndarray:
         """The steering gain at each observation's speed, ``(...)`` of ``obs`` ``(..., n)``."""
-        v = np.asarray(obs, dtype=np.float64)[..., _SPEED] * _SPEED_SCALE
+        v = LAYOUT.physical(obs, "speed")
         v0_sq = self.full_range_speed ** 2
         return v0_sq / (v * v + v0_sq)
 

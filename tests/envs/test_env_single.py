@@ -429,6 +429,22 @@ def test_observation_entries_are_the_scaled_quantities():
     np.testing.assert_allclose(raw("curvature_preview"), 0.0, atol=1e-9)
 
 
+def test_layout_physical_undoes_the_scaling_of_one_value_entries():
+    env = TyreWearEnv(route="straight", initial_speed=12.0)
+    obs, info = env.reset(seed=0)
+    obs, _, _, _, info = env.step(np.array([0.2, 0.05], np.float32))
+    assert LAYOUT.physical(obs, "speed") == pytest.approx(info["speed"], rel=1e-5)
+    # An entry with an offset as well as a scale.
+    assert LAYOUT.physical(obs, "air_temperature") == pytest.approx(info["air_temperature"],
+                                                                    rel=1e-6)
+    batch = np.stack([obs, obs, obs])
+    assert LAYOUT.physical(batch, "lateral_offset").shape == (3,)
+    with pytest.raises(KeyError, match="no observation entry 'speeed'"):
+        LAYOUT.physical(obs, "speeed")
+    with pytest.raises(KeyError, match="'temperature' has 4 values"):
+        LAYOUT.physical(obs, "temperature")
+
+
 # --- rendering ------------------------------------------------------------------------------------
 
 

@@ -68,6 +68,7 @@ class Layout:
 
     def __init__(self, entries: tuple[Entry, ...]) -> None:
         self.entries = entries
+        self._by_name = {e.name: e for e in entries}
         self._slices: dict[str, slice] = {}
         start = 0
         for e in entries:
@@ -93,6 +94,13 @@ class Layout:
     @property
     def names(self) -> list[str]:
         return list(self._slices)
+
+    def physical(self, obs: np.ndarray, name: str) -> np.ndarray:
+        """The physical value of one-value entry ``name`` in observations ``obs``
+        ``(..., size)``, float64: the scaling undone, ``value * scale + offset``."""
+        column = np.asarray(obs, dtype=np.float64)[..., self.index(name)]
+        entry = self._by_name[name]
+        return column * entry.scale + entry.offset
 
     def scales(self) -> tuple[np.ndarray, np.ndarray]:
         """Per-index ``(offset, scale)`` arrays."""
