@@ -73,8 +73,9 @@ def _single_env_run(env_id: str, steps: int, seed: int = 0,
 
 #: A row's rates and its ratio to CartPole: ``cartpole`` and ``rate`` the best of their runs;
 #: ``ratio`` the median over the row's runs of each run's rate over the mean of the two CartPole
-#: runs either side of it.
-PairedRates = collections.namedtuple("PairedRates", ["cartpole", "rate", "ratio"])  # noqa: PYI024
+#: runs either side of it, ``low`` and ``high`` the least and greatest of those ratios.
+PairedRates = collections.namedtuple(  # noqa: PYI024
+    "PairedRates", ["cartpole", "rate", "ratio", "low", "high"])
 
 
 def paired_rates(cartpole: Callable[[], float], timed: Callable[[], float],
@@ -93,7 +94,8 @@ def paired_rates(cartpole: Callable[[], float], timed: Callable[[], float],
         rates.append(timed())
         carts.append(cartpole())
     ratios = [rate / (0.5 * (carts[k] + carts[k + 1])) for k, rate in enumerate(rates)]
-    return PairedRates(max(carts), max(rates), float(np.median(ratios)))
+    return PairedRates(max(carts), max(rates), float(np.median(ratios)), min(ratios),
+                       max(ratios))
 
 
 def sync_vector_run(route: str, steps: int, seed: int = 0) -> tuple[Callable[[], float], gym.Env]:
@@ -141,11 +143,7 @@ def vector_env_run(n: int, route: str, seed: int = 0, n_substeps: int | None = N
 
 def state_bytes_per_car(env: TyreWearVectorEnv) -> float:
     """Bytes of the batched state per car."""
-    b = env.batch
-    total = (sum(x.nbytes for x in b.state.buffers) + b.outputs.buffer.nbytes + b._cars.nbytes
-             + b._flags.nbytes + b._tyre_rows.nbytes + b.hint.nbytes + b.obs.nbytes
-             + b.terms.nbytes)
-    return total / env.num_envs
+    return sum(x.nbytes for x in env.batch.buffers.per_car()) / env.num_envs
 
 
 def _timed(run: Callable[[object], None], batch: object) -> float:
@@ -157,12 +155,12 @@ def _timed(run: Callable[[object], None], batch: object) -> float:
 
 def _print_rows(rows: list[tuple[str, str, PairedRates]]) -> None:
     print(f"{'environment':<30} {'rate':>12}  {'unit':<12} {'CartPole beside it':>19} "
-          f"{'ratio to CartPole':>18}")
+          f"{'ratio to CartPole':>18} {'runs from-to':>13}")
     for name, unit, paired in rows:
         print(f"{name:<30} {paired.rate:>12,.0f}  {unit:<12} {paired.cartpole:>19,.0f} "
-              f"{paired.ratio:>18.3f}")
+              f"{paired.ratio:>18.3f} {paired.low:>6.2f}-{paired.high:<6.2f}")
     print("rates: the best run of each; ratio: the median of each run's rate over the "
-          "CartPole runs either side of it")
+          "CartPole runs either side of it; runs: the least and greatest of those ratios")
 
 
 def main() -> None:

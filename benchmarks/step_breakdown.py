@@ -119,7 +119,7 @@ def single_env_rows(route: str, steps: int, repeats: int, seed: int = 0) -> list
     # included in the compiled call's row, as in the whole step's).
     core_env = env.unwrapped
     b, block = core_env.batch, core_env._info_block
-    args = b._step_args
+    args = b.buffers
     rows64 = [np.asarray(a, dtype=np.float64) for a in actions]
     rows2d = [a.reshape(1, 2) for a in rows64]
 

@@ -28,6 +28,40 @@ def test_car_row_constants_name_the_rows_of_the_buffer():
         assert np.shares_memory(getattr(batch.cars, name), batch._cars[row])
 
 
+def test_step_buffers_are_the_compiled_steps_arguments_by_name():
+    # The record is splatted into the kernels: its field order must be their parameters'.
+    import inspect
+
+    from tyrewear_gym.envs import info
+
+    step = list(inspect.signature(core.env_step_kernel.py_func).parameters)
+    single = list(inspect.signature(info.single_step_kernel.py_func).parameters)
+    assert step[:3] == ["lo", "hi", "actions"]
+    assert list(core.StepBuffers._fields) == step[3:] == single[1:-1]
+
+
+def test_step_buffers_are_the_batchs_own_arrays():
+    batch = core.CarBatch(3, EnvConfig())
+    b = batch.buffers
+    scalars, wheels = batch.state.buffers
+    for name, array in (("scalars", scalars), ("wheels", wheels),
+                        ("outputs", batch.outputs.buffer), ("cars", batch.cars.time),
+                        ("flags", batch.terminated), ("tyre_rows", batch.wear_rate),
+                        ("hint", batch.hint), ("obs", batch.obs), ("terms", batch.terms)):
+        assert np.shares_memory(getattr(b, name), array), name
+    np.testing.assert_array_equal(b.route_table, batch.config.route.arrays.table)
+
+
+def test_per_car_buffers_are_those_with_a_car_axis():
+    small, large = core.CarBatch(3, EnvConfig()).buffers, core.CarBatch(6, EnvConfig()).buffers
+    names = [n for n in core.StepBuffers._fields if n not in core.SHARED_BUFFERS]
+    assert len(small.per_car()) == len(names) == len(core.StepBuffers._fields) - 2
+    for name, a, b in zip(names, small.per_car(), large.per_car()):
+        assert b.nbytes == 2 * a.nbytes, name
+    for name in core.SHARED_BUFFERS:
+        assert getattr(large, name).nbytes == getattr(small, name).nbytes, name
+
+
 def _terms(reward: RewardWeights, steps: int = 60) -> np.ndarray:
     """The reward terms of every step of four cars on the straight, from 108 km/h (over its
     100 km/h limit), under full throttle and random steering, with ``reward``'s weights."""

@@ -98,6 +98,42 @@ class Cars(NamedTuple):
     u1: np.ndarray
 
 
+class StepBuffers(NamedTuple):
+    """The arrays :func:`env_step_kernel` takes after the actions, in its order: what
+    :attr:`CarBatch.buffers` holds (the compiled step writes all of them but the last two).
+
+    scalars, wheels: the vehicle's state (:attr:`~tyrewear_gym.vehicle.VehicleState.buffers`).
+    outputs: its last substep's outputs (:attr:`~tyrewear_gym.vehicle.VehicleOutputs.buffer`).
+    cars: :class:`Cars`' rows. flags: terminated, truncated and success, (3, n) bool.
+    tyre_rows: the wear rate over the last step and the wear before it, (2, n, 4). hint: each
+    car's last route sample, for the projection's local search, (n,) int64. obs: the
+    observations, (n, OBS_SIZE) float32. terms: the reward terms, columns
+    :data:`REWARD_TERMS`. consts: the step's constants, packed (:data:`STEP_RECORDS`).
+    route_table: the route's table (:attr:`~tyrewear_gym.road.route.RouteArrays.table`, read
+    only).
+    """
+
+    scalars: np.ndarray
+    wheels: np.ndarray
+    outputs: np.ndarray
+    cars: np.ndarray
+    flags: np.ndarray
+    tyre_rows: np.ndarray
+    hint: np.ndarray
+    obs: np.ndarray
+    terms: np.ndarray
+    consts: np.ndarray
+    route_table: np.ndarray
+
+    def per_car(self) -> tuple[np.ndarray, ...]:
+        """The buffers with a car axis: all but :data:`SHARED_BUFFERS`."""
+        return tuple(getattr(self, name) for name in self._fields if name not in SHARED_BUFFERS)
+
+
+#: The fields of :class:`StepBuffers` that every car of a batch shares (no car axis).
+SHARED_BUFFERS: tuple[str, ...] = ("consts", "route_table")
+
+
 (C_TIME, C_PROGRESS, C_S_LOCAL, C_OFFSET, C_HEADING_ERROR, C_MASS, C_T_AIR, C_ROAD_FACTOR,
  C_SURFACE, C_GRADE, C_ODOMETER, C_REWARD, C_U0, C_U1) = range(len(Cars._fields))
 # Rows of the (3, n) flags buffer and of the (2, n, 4) per-tyre buffer: the wear rate over the
@@ -410,7 +446,8 @@ class CarBatch:
     distance to the tread limit projected from this episode's wear per km so far, km, inf
     before any wear, (n, 4)), ``tyre_life_now_km`` (the same at the last step's rate; both
     derived on demand, :meth:`tyre_life`),
-    ``obs`` and ``terms`` (reward terms, columns :data:`REWARD_TERMS`).
+    ``obs`` and ``terms`` (reward terms, columns :data:`REWARD_TERMS`), and ``buffers``, every
+    array the compiled step takes, by name (:class:`StepBuffers`).
     """
 
     def __init__(self, n: int, config: EnvConfig) -> None:
@@ -426,7 +463,7 @@ class CarBatch:
         self.hint = np.full(n, -1, dtype=np.int64)
         self.obs = np.zeros((n, ob.OBS_SIZE), dtype=np.float32)
         self.terms = np.zeros((n, len(REWARD_TERMS)))
-        self._route_t = tuple(config.route.arrays)
+        self._route = config.route.arrays
         mode = SLIP_MODE if config.action_mode is ActionMode.SLIP else TORQUE_MODE
         if mode == SLIP_MODE:
             scale = (config.slip_ratio_range, config.slip_angle_range)
@@ -454,25 +491,26 @@ class CarBatch:
         self.cars.road_factor[:] = 1.0
 
     def _make_views(self) -> None:
-        """Named views of the buffers the compiled step writes, and the step's arguments after
-        the actions, packed once (a single car's step would spend a fifth of its time
-        gathering them)."""
+        """Named views of the buffers the compiled step writes, and its arguments after the
+        actions (:attr:`buffers`), gathered once (a single car's step would spend a fifth of
+        its time gathering them)."""
         self.cars = Cars(*self._cars)
-        self._step_args = (
-            *self.state.buffers, self.outputs.buffer, self._cars, self._flags, self._tyre_rows,
-            self.hint, self.obs, self.terms, self._consts, self._route_t[0])
+        scalars, wheels = self.state.buffers
+        self.buffers = StepBuffers(scalars, wheels, self.outputs.buffer, self._cars, self._flags,
+                                   self._tyre_rows, self.hint, self.obs, self.terms,
+                                   self._consts, self._route.table)
         self.terminated, self.truncated, self.success = self._flags
         self.wear_rate = self._tyre_rows[_R_WEAR_RATE]
 
-    _VIEWS = ("cars", "terminated", "truncated", "success", "wear_rate", "_step_args")
+    _VIEWS = ("cars", "terminated", "truncated", "success", "wear_rate", "buffers")
 
     def tyre_life(self) -> TyreLife:
         """Every car's projected tyre life, km, (n, 4) arrays (fresh copies): ``km`` at this
         episode's wear per km so far, ``now_km`` at the last step's (:data:`TyreLife`)."""
         km, now_km = np.empty((self.n, N_WHEELS)), np.empty((self.n, N_WHEELS))
-        scalars, wheels = self.state.buffers
+        b = self.buffers
         run_parts(tyre_life_kernel, self.n, self.threads,
-                  (scalars, wheels, self._cars, self._tyre_rows, self._consts, km, now_km))
+                  (b.scalars, b.wheels, b.cars, b.tyre_rows, b.consts, km, now_km))
         return TyreLife(km, now_km)
 
     @property
@@ -548,7 +586,8 @@ class CarBatch:
         cars.surface[idx] = cars.road_factor[idx] * cfg.route.friction_at(0.0)
         cars.grade[idx] = cfg.route.grade_at(0.0)
         observe_kernel(scalars, wheels, self.outputs.buffer, self._cars, self._tyre_rows,
-                       self._route_t, idx, cfg.finish_distance, self.time_limit, self.obs)
+                       tuple(self._route), idx, cfg.finish_distance, self.time_limit,
+                       self.obs)
 
     def step(self, actions: np.ndarray) -> None:
         """Advance every car by one control period under ``actions`` (n, 2) in [-1, 1]
@@ -560,7 +599,7 @@ class CarBatch:
             # one car's pedal with another's steering.
             raise ValueError(f"actions of shape {np.shape(actions)}: expected ({self.n}, 2), "
                              "one (pedal, steering) row per car")
-        bad = run_parts(env_step_kernel, self.n, self.threads, (a, *self._step_args))
+        bad = run_parts(env_step_kernel, self.n, self.threads, (a, *self.buffers))
         if bad >= 0:
             raise bad_action_error(a, bad)
 

@@ -176,9 +176,9 @@ def info_from_block(block: np.ndarray) -> tuple[float, bool, bool, dict[str, Any
 def single_info(batch: CarBatch, i: int = 0) -> dict[str, Any]:
     """The info of car ``i``, scalars as Python floats."""
     block = np.empty(INFO_BLOCK_SIZE)
-    scalars, wheels = batch.state.buffers
-    info_block_kernel(i, scalars, wheels, batch.outputs.buffer, batch._cars, batch._flags,
-                      batch._tyre_rows, batch.terms, batch._consts, block)
+    b = batch.buffers
+    info_block_kernel(i, b.scalars, b.wheels, b.outputs, b.cars, b.flags, b.tyre_rows, b.terms,
+                      b.consts, block)
     return info_from_block(block)[3]
 
 
@@ -188,8 +188,8 @@ def vector_info(batch: CarBatch) -> dict[str, Any]:
     Each entry is a fresh copy of the one row of the batch's buffers it reads (copying whole
     buffers, most of whose rows the info does not show, cost most of its time).
     """
-    scalars, wheels = batch.state.buffers
-    outputs, cars = batch.outputs.buffer, batch._cars
+    scalars, wheels, outputs, cars = (batch.buffers.scalars, batch.buffers.wheels,
+                                      batch.buffers.outputs, batch.buffers.cars)
     terms = batch.terms.copy()
     life = batch.tyre_life()
     info = {

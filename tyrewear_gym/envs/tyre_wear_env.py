@@ -215,7 +215,7 @@ class TyreWearEnv(gym.Env):
         b = self._batch
         # The batch's step and this car's info block in one compiled call (CarBatch.step and
         # single_info would cost a third of the step more).
-        bad = single_step_kernel(a, *b._step_args, self._info_block)
+        bad = single_step_kernel(a, *b.buffers, self._info_block)
         if bad >= 0:
             raise bad_action_error(a.reshape(1, 2), bad)
         reward, terminated, truncated, info = info_from_block(self._info_block)
