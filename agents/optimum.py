@@ -34,7 +34,7 @@ import dataclasses
 import math
 import time
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -307,10 +307,18 @@ class DrivenFront:
                                [p.predicted_trip_time_s for p in f]))
 
 
+class Trip(NamedTuple):
+    """What a drive of a profile in the env gave (:func:`drive`)."""
+
+    time_s: float  #: the trip time, s
+    wear_mm3: float  #: the four tyres' wear, mm^3
+    distance_m: float  #: m
+    finished: bool  #: whether it reached the finish (the env's ``is_success``)
+
+
 def drive(env: gym.Env, seed: int, options: Mapping[str, Any] | None, profile: SpeedProfile,
-          finish_distance_m: float) -> tuple[float, float, float, bool]:
-    """``profile`` driven by ProfileController from ``env.reset(seed=seed, options=options)``:
-    trip time (s), wear of the four tyres (mm^3), distance (m), finished."""
+          finish_distance_m: float) -> Trip:
+    """``profile`` driven by ProfileController from ``env.reset(seed=seed, options=options)``."""
     controller = profile_controller(profile, finish_distance_m)
     obs, info = env.reset(seed=seed, options=dict(options) if options else None)
     done = False
@@ -318,8 +326,8 @@ def drive(env: gym.Env, seed: int, options: Mapping[str, Any] | None, profile: S
         action, _ = controller.predict(obs)
         obs, _, terminated, truncated, info = env.step(action)
         done = terminated or truncated
-    return (float(info["time"]), float(np.sum(info["wear_mm3"])), float(info["distance"]),
-            bool(info["is_success"]))
+    return Trip(float(info["time"]), float(np.sum(info["wear_mm3"])), float(info["distance"]),
+                bool(info["is_success"]))
 
 
 def profile_controller(profile: SpeedProfile, finish_distance_m: float) -> ProfileController:
@@ -449,18 +457,17 @@ class _Builder:
         if profile is None:
             return None
         start = time.perf_counter()
-        t, wear, distance, success = drive(env, seed, options, profile,
-                                           self.conditions.finish_distance_m)
+        trip = drive(env, seed, options, profile, self.conditions.finish_distance_m)
         self.drive_s += time.perf_counter() - start
-        point = DrivenPoint(trip_time, profile.trip_time_s, profile.total_wear_mm3, t, wear,
-                            distance, success, profile)
+        point = DrivenPoint(trip_time, profile.trip_time_s, profile.total_wear_mm3, trip.time_s,
+                            trip.wear_mm3, trip.distance_m, trip.finished, profile)
         self.points.append(point)
-        if not success:
+        if not trip.finished:
             self.notes.append(f"the optimum of {trip_time:.6g} s did not finish in the env")
         return point
 
     def fastest_s(self) -> float:
-        return self.problem().fastest()[1].time_s
+        return self.problem().fastest().evaluation.time_s
 
     def aim(self, env: gym.Env, seed: int, options: Mapping[str, Any] | None,
             times: Sequence[float]) -> None:

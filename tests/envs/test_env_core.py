@@ -268,3 +268,13 @@ def test_each_preview_entry_is_read_once_at_its_own_station():
                            (ob.I_GRADE, ob.GRADE_PREVIEW_M)):
         expected.update({start + j: d for j, d in enumerate(preview)})
     assert read == expected
+
+
+def test_the_worker_pool_is_reused_and_grows_when_more_threads_are_asked():
+    pool = core._WorkerPool()
+    one = pool.executor(1)
+    assert pool.executor(1) is one
+    three = pool.executor(3)
+    assert three is not one
+    assert pool.executor(2) is three  # enough workers already
+    three.shutdown()

@@ -386,12 +386,30 @@ def batch_threads(n: int, threads: int | None) -> int:
     return max(min(threads, n), 1)
 
 
-#: The worker threads of :func:`run_parts` (the calling thread runs parts itself), made on
-#: first use and shared by every batch of the process, with the id of the process that made
-#: them: a forked child (AsyncVectorEnv's workers) inherits the pool but not its threads, and
-#: would wait on it for ever.
-_POOL: list[ThreadPoolExecutor] = []
-_POOL_PID: list[int] = []
+class _WorkerPool:
+    """The worker threads of :func:`run_parts` (the calling thread runs parts itself), made on
+    first use and shared by every batch of the process."""
+
+    def __init__(self) -> None:
+        self._executor: ThreadPoolExecutor | None = None
+        self._workers = 0
+        # The process that made the threads: a forked child (AsyncVectorEnv's workers)
+        # inherits the executor but not its threads, and would wait on it for ever.
+        self._pid = -1
+
+    def executor(self, workers: int) -> ThreadPoolExecutor:
+        """An executor of at least ``workers`` threads in this process."""
+        pid = os.getpid()
+        if self._executor is None or self._pid != pid or self._workers < workers:
+            if self._executor is not None and self._pid == pid:
+                self._executor.shutdown(wait=False)  # outgrown: its threads end when idle
+            self._executor = ThreadPoolExecutor(max_workers=workers,
+                                                thread_name_prefix="tyrewear-step")
+            self._workers, self._pid = workers, pid
+        return self._executor
+
+
+_POOL = _WorkerPool()
 #: Parts per thread that :func:`run_parts` cuts a batch into. The threads take the parts in
 #: turn as each finishes one, so a thread whose cars happen to cost more (sliding, limiters
 #: acting), or whose core is busier, does not keep the others waiting; a part costs one call
@@ -421,15 +439,11 @@ def run_parts(kernel: Callable[..., int], n: int, threads: int, args: tuple) -> 
     """
     if threads == 1:
         return kernel(0, n, *args)
-    pid = os.getpid()
-    if not _POOL or _POOL_PID[0] != pid or _POOL[0]._max_workers < threads - 1:
-        _POOL[:] = [ThreadPoolExecutor(max_workers=threads - 1,
-                                       thread_name_prefix="tyrewear-step")]
-        _POOL_PID[:] = [pid]
+    executor = _POOL.executor(threads - 1)
     count = min(threads * PARTS_PER_THREAD, n)
     bounds = [n * k // count for k in range(count + 1)]
     parts = collections.deque(zip(bounds[:-1], bounds[1:]))
-    helpers = [_POOL[0].submit(_take_parts, kernel, parts, args) for _ in range(threads - 1)]
+    helpers = [executor.submit(_take_parts, kernel, parts, args) for _ in range(threads - 1)]
     result = _take_parts(kernel, parts, args)
     for helper in helpers:
         result = max(result, helper.result())

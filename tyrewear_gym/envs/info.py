@@ -179,7 +179,8 @@ def single_info(batch: CarBatch, i: int = 0) -> dict[str, Any]:
     b = batch.buffers
     info_block_kernel(i, b.scalars, b.wheels, b.outputs, b.cars, b.flags, b.tyre_rows, b.terms,
                       b.consts, block)
-    return info_from_block(block)[3]
+    _, _, _, info = info_from_block(block)
+    return info
 
 
 def vector_info(batch: CarBatch) -> dict[str, Any]:

@@ -23,6 +23,7 @@ lateral accelerations are linear) that takes the trip time.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -51,6 +52,14 @@ from .constants import (
     REFINE_SPEED_TOL_MPS,
 )
 from .model import Model, Temperatures, Track
+
+
+class _Refined(NamedTuple):
+    """One end of the trip-time bracket: a refined profile at a time weight."""
+
+    log_weight: float  #: log of the time weight, log(mm^3 / s); inf: the fastest profile
+    speeds: np.ndarray  #: node speeds, m/s
+    trip_time: float  #: s
 
 
 @kernel
@@ -266,20 +275,20 @@ class Refiner:
         log_w = min(max(log_w, math.log(MIN_SEARCH_WEIGHT)), math.log(MAX_SEARCH_WEIGHT))
         v = self.newton(v0, math.exp(log_w))
         t = track.trip_time(v)
-        slow = fast = None  # (log weight, profile, trip time) on either side of the target
+        slow = fast = None  # the refined profiles either side of the target
         step = REFINE_LOG_WEIGHT_STEP
         for _ in range(MAX_BRACKET_STEPS):
             if _on_time(t, target, rtol):
                 return v, math.exp(log_w)
             if t > target:
-                slow = (log_w, v, t)
+                slow = _Refined(log_w, v, t)
             else:
-                fast = (log_w, v, t)
+                fast = _Refined(log_w, v, t)
             if slow is not None and fast is not None:
                 break
             if t > target and log_w >= math.log(MAX_SEARCH_WEIGHT):
                 # The refinement cannot go faster: the rest is the fastest profile's.
-                fast = (math.inf, fastest, track.trip_time(fastest))
+                fast = _Refined(math.inf, fastest, track.trip_time(fastest))
                 break
             if t < target and log_w <= math.log(MIN_SEARCH_WEIGHT):
                 return v, math.exp(log_w)  # wear alone (nearly) arrives sooner
@@ -294,27 +303,31 @@ class Refiner:
         scale_slow = scale_fast = 1.0
         last = 0
         for _ in range(MAX_BISECTION_STEPS):
-            if not math.isfinite(fast[0]) or fast[0] - slow[0] <= REFINE_LOG_WEIGHT_TOL:
+            if (not math.isfinite(fast.log_weight)
+                    or fast.log_weight - slow.log_weight <= REFINE_LOG_WEIGHT_TOL):
                 break
-            r_slow, r_fast = scale_slow * (slow[2] - target), scale_fast * (fast[2] - target)
-            log_w = slow[0] + r_slow / (r_slow - r_fast) * (fast[0] - slow[0])
-            start = slow[1] if slow[2] - target < target - fast[2] else fast[1]
+            r_slow = scale_slow * (slow.trip_time - target)
+            r_fast = scale_fast * (fast.trip_time - target)
+            log_w = slow.log_weight + r_slow / (r_slow - r_fast) * (fast.log_weight
+                                                                   - slow.log_weight)
+            closer = slow if slow.trip_time - target < target - fast.trip_time else fast
+            start = closer.speeds
             v = self.newton(start, math.exp(log_w))
             t = track.trip_time(v)
             if _on_time(t, target, rtol):
                 return v, math.exp(log_w)
             if t > target:
-                slow, scale_slow = (log_w, v, t), 1.0
+                slow, scale_slow = _Refined(log_w, v, t), 1.0
                 scale_fast = 0.5 * scale_fast if last == 1 else scale_fast
                 last = 1
             else:
-                fast, scale_fast = (log_w, v, t), 1.0
+                fast, scale_fast = _Refined(log_w, v, t), 1.0
                 scale_slow = 0.5 * scale_slow if last == -1 else scale_slow
                 last = -1
-        weight = math.exp(slow[0]) if not math.isfinite(fast[0]) \
-            else math.exp(0.5 * (slow[0] + fast[0]))
-        mixed = self.blend(slow[1], fast[1], target, rtol)
+        weight = math.exp(slow.log_weight) if not math.isfinite(fast.log_weight) \
+            else math.exp(0.5 * (slow.log_weight + fast.log_weight))
+        mixed = self.blend(slow.speeds, fast.speeds, target, rtol)
         if mixed is None:  # the closer end: better a little off the trip time than infeasible
-            mixed = min((slow, fast), key=lambda c: abs(c[2] - target))[1]
+            mixed = min((slow, fast), key=lambda end: abs(end.trip_time - target)).speeds
         self.objective(mixed, weight)
         return mixed, weight

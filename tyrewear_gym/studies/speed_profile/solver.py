@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from typing import NamedTuple
 
 import numpy as np
 
@@ -42,6 +43,31 @@ INTERIOR_SPEED_FACTOR: float = 0.98
 #: Most re-evaluations of the fastest profile with the temperatures simulated along it, and
 #: of the optimum's final repair: the tyres' pressure moves each tyre's force peak a little.
 MAX_FEASIBILITY_PASSES: int = 4
+
+
+class FastestProfile(NamedTuple):
+    """The fastest feasible profile of a problem (:meth:`Problem.fastest`)."""
+
+    speeds: np.ndarray  #: node speeds, m/s
+    evaluation: ProfileEvaluation  #: its simulation along the route
+
+
+class Start(NamedTuple):
+    """A profile the refinement starts from (:meth:`Problem._starts`)."""
+
+    speeds: np.ndarray  #: node speeds, m/s (feasible)
+    weight: float  #: its time weight, mm^3/s (inf: the fastest profile, left as it is)
+    lattice_wear: float  #: the lattice's wear along it, mm^3 (nan where it is not the DP's)
+
+
+class _Candidate(NamedTuple):
+    """A start refined in the temperature iteration's first pass."""
+
+    score: float  #: wear, plus weighted time without a trip time; inf off the trip time
+    speeds: np.ndarray  #: m/s
+    weight: float  #: mm^3/s
+    lattice_wear: float  #: mm^3
+    wear_sum: float  #: the refiner's wear along it, mm^3
 
 
 @dataclasses.dataclass(frozen=True)
@@ -145,7 +171,7 @@ class Problem:
         if v_end is not None:
             self.free[-1] = False
         self._initial_wear: np.ndarray | None = None
-        self._fastest: tuple[np.ndarray, ProfileEvaluation] | None = None
+        self._fastest: FastestProfile | None = None
 
     def initial_temperatures(self) -> Temperatures:
         """Per-step temperatures: the tyres at their initial temperature all along."""
@@ -158,7 +184,7 @@ class Problem:
                                                 self.initial_temperatures(), self.model)
         return self._initial_wear
 
-    def fastest(self) -> tuple[np.ndarray, ProfileEvaluation]:
+    def fastest(self) -> FastestProfile:
         """The fastest feasible profile and its evaluation (computed once): forward-backward
         at the initial temperatures, then again at those simulated along it until it is
         feasible with them."""
@@ -171,7 +197,7 @@ class Problem:
                 if ev.feasible:
                     break
                 temperatures = ev.temperatures.at_steps()
-            self._fastest = (speeds, ev)
+            self._fastest = FastestProfile(speeds, ev)
         return self._fastest
 
     def _feasible_at(self, speeds: np.ndarray, temperatures: Temperatures) -> np.ndarray:
@@ -186,11 +212,11 @@ class Problem:
     def _slowed_fastest(self, factor: float) -> np.ndarray:
         """The fastest profile with its free nodes' speeds times ``factor`` (< 1: in ``v^2``
         that scales every force of acceleration and cornering down alike, off every wall)."""
-        speeds, _ = self.fastest()
+        speeds = self.fastest().speeds
         return np.where(self.free, speeds * factor, speeds)
 
-    def _starts(self, trip_time: float | None, time_weight: float | None) -> list[tuple]:
-        """The refinement's starts, ``(speeds, weight, lattice wear)`` each.
+    def _starts(self, trip_time: float | None, time_weight: float | None) -> list[Start]:
+        """The refinement's starts.
 
         The lattice optimum, where the lattice can drive the trip; and, near the fastest
         trips, the fastest profile slowed off its walls. Near the fastest trip the lattice
@@ -204,15 +230,15 @@ class Problem:
         starts = []
         if trip_time is None:
             sol = dp.solve(wear, lattice, time_weight)
-            starts.append((lattice.profile(sol.path), sol.weight, sol.wear))
+            starts.append(Start(lattice.profile(sol.path), sol.weight, sol.wear))
             if sol.time < near and self.refine:
-                starts.append((self._slowed_fastest(INTERIOR_SPEED_FACTOR), sol.weight,
-                               math.nan))
+                starts.append(Start(self._slowed_fastest(INTERIOR_SPEED_FACTOR), sol.weight,
+                                    math.nan))
             return starts
         if trip_time > quickest.time * (1.0 + self.time_rtol):
             sol = dp.meet_trip_time(wear, lattice, trip_time, self.time_rtol,
                                     INITIAL_TIME_WEIGHT)
-            starts.append((lattice.profile(sol.path), sol.weight, sol.wear))
+            starts.append(Start(lattice.profile(sol.path), sol.weight, sol.wear))
         elif not self.refine:
             raise ValueError(
                 f"trip_time={trip_time!r} s: expected at least the fastest trip of route "
@@ -225,7 +251,7 @@ class Problem:
                 factor *= self.track.trip_time(self._slowed_fastest(factor)) / trip_time
             top = dp.meet_trip_time(wear, lattice, quickest.time * (1.0 + self.time_rtol),
                                     self.time_rtol, INITIAL_TIME_WEIGHT)
-            starts.append((self._slowed_fastest(min(factor, 1.0)), top.weight, math.nan))
+            starts.append(Start(self._slowed_fastest(min(factor, 1.0)), top.weight, math.nan))
         return starts
 
     def optimise(self, trip_time: float | None, time_weight: float | None) -> SpeedProfile:
@@ -240,7 +266,7 @@ class Problem:
                     f"trip_time={trip_time!r} s: expected at least the fastest feasible trip "
                     f"of route {self.route.name!r}, {fastest_s:.6g} s")
         if fast is not None and trip_time <= fastest_s * (1.0 + FASTEST_TIME_RTOL):
-            starts = [(fast, math.inf, math.nan)]  # nothing slower is left to choose
+            starts = [Start(fast, math.inf, math.nan)]  # nothing slower is left to choose
         else:
             starts = self._starts(trip_time, time_weight)
         return self._iterate(starts, trip_time, fast, fastest_s)
@@ -270,21 +296,23 @@ class Problem:
         previous, converged, residual = math.nan, False, math.inf
         evaluation = None
         iterations = 0
-        speeds, weight, lattice_wear = starts[0]
+        first = starts[0]
+        speeds, weight, lattice_wear = first.speeds, first.weight, first.lattice_wear
         for iterations in range(1, self.max_iterations + 1):  # noqa: B007 - reported below
             refiner = Refiner(track, model, temperatures, self.free)
             if iterations == 1:
                 best = None
-                for start, start_weight, start_lattice in starts:
-                    v, w = self._refine(refiner, start, start_weight, trip_time, fast)
+                for start in starts:
+                    v, w = self._refine(refiner, start.speeds, start.weight, trip_time, fast)
                     score = refiner.wear_sum + (0.0 if trip_time is not None
                                                 else w * track.trip_time(v))
                     if trip_time is not None and abs(track.trip_time(v) - trip_time) \
                             > self.time_rtol * trip_time:
                         score = math.inf  # off the trip time: only if nothing else is on it
-                    if best is None or score < best[0]:
-                        best = (score, v, w, start_lattice, refiner.wear_sum)
-                _, speeds, weight, lattice_wear, refiner.wear_sum = best
+                    if best is None or score < best.score:
+                        best = _Candidate(score, v, w, start.lattice_wear, refiner.wear_sum)
+                speeds, weight, lattice_wear = best.speeds, best.weight, best.lattice_wear
+                refiner.wear_sum = best.wear_sum
             else:
                 speeds, weight = self._refine(refiner, speeds, weight, trip_time, fast)
             evaluation = evaluate(track, speeds, model)
@@ -390,7 +418,7 @@ def optimal_speed_profile(
 def fastest_trip_time(route: Route | str, **solver: object) -> float:
     """The fastest feasible trip along ``route``, s, under the solver's settings (the keyword
     arguments of :func:`optimal_speed_profile`): the lowest ``trip_time`` it accepts."""
-    return Problem(route, **solver).fastest()[1].time_s
+    return Problem(route, **solver).fastest().evaluation.time_s
 
 
 def warm_up() -> float:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -26,6 +27,7 @@ from .experiments import (
     THESIS_STEADY_PRESSURE_PA,
     THESIS_STILL_AIR_CONVECTION,
     Chapter7Results,
+    Experiment,
     rms_deviation,
     temperature_comparison,
 )
@@ -139,6 +141,14 @@ def _fmt_list(values: Sequence[float], fmt: str = ".4g") -> str:
     return " / ".join(f"{v:{fmt}}" for v in values)
 
 
+class _RunValue(NamedTuple):
+    """A quantity of one run of Chapter 7, with the run's experiment and setting."""
+
+    value: float
+    experiment: Experiment
+    setting: float
+
+
 def check_conclusions(results: Chapter7Results) -> list[Conclusion]:
     """Each conclusion of MODEL.md section 8 as a computed check on ``results``."""
     params = results.params
@@ -146,11 +156,11 @@ def check_conclusions(results: Chapter7Results) -> list[Conclusion]:
     out: list[Conclusion] = []
 
     # Temperature and pressure change at first, then become steady (thesis 7.1).
-    ratios = [(max(rate_ratio(r.temperature_K), rate_ratio(r.pressure_Pa)), e, s)
+    ratios = [_RunValue(max(rate_ratio(r.temperature_K), rate_ratio(r.pressure_Pa)), e, s)
               for e, s, r in runs]
     monotone = all(np.all(np.diff(r.temperature_K) >= 0) or np.all(np.diff(r.temperature_K) <= 0)
                    for _, _, r in runs)
-    worst, worst_e, worst_s = max(ratios, key=lambda t: t[0])
+    worst, worst_e, worst_s = max(ratios, key=lambda run: run.value)
     out.append(Conclusion(
         "Temperature and pressure change at first, then become steady",
         f"monotone in all {len(runs)} runs: {monotone}; rate of change over the last "
@@ -159,8 +169,8 @@ def check_conclusions(results: Chapter7Results) -> list[Conclusion]:
         monotone and worst <= SETTLED_RATE_RATIO))
 
     # Steady temperature above the air's (thesis 7-4).
-    margins = [(r.temperature_K[-1] - r.t_amb, e, s) for e, s, r in runs]
-    low, low_e, low_s = min(margins, key=lambda t: t[0])
+    margins = [_RunValue(r.temperature_K[-1] - r.t_amb, e, s) for e, s, r in runs]
+    low, low_e, low_s = min(margins, key=lambda run: run.value)
     out.append(Conclusion(
         "Steady temperature above the air temperature",
         f"T({RUN_DISTANCE_M:g} m) - T_air >= {low:.2f} K in all {len(runs)} runs "

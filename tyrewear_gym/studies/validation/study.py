@@ -120,9 +120,12 @@ class LawResults:
     def adac_mix_per_tyre(self, driver: str) -> np.ndarray:
         """Worn volume per metre of each tyre on the ADAC mix, m^3/m."""
         share = an.ADAC_COUNTRY_SHARE
-        rate = [r.wear_mm3 / MM3_PER_M3 / r.distance_m
-                for r in (self.drives[f"country_{driver}"], self.drives[f"motorway_{driver}"])]
-        return share * rate[0] + (1.0 - share) * rate[1]
+
+        def per_metre(road: str) -> np.ndarray:
+            drive = self.drives[f"{road}_{driver}"]
+            return drive.wear_mm3 / MM3_PER_M3 / drive.distance_m
+
+        return share * per_metre("country") + (1.0 - share) * per_metre("motorway")
 
 
 def _tyre(law: WearLaw, base: TyreParams) -> TyreParams:
