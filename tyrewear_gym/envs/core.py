@@ -252,75 +252,123 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
             return k
     records = unpack_step_records(consts)
     st, c, tc, rw = records.step, records.vehicle, records.tyre, records.reward
-    ru = records.rules
-    mode, action_scale_0, action_scale_1 = st.mode, st.action_scale_0, st.action_scale_1
     dt, n_substeps, control_period = st.dt, st.n_substeps, st.control_period
-    finish, time_limit = st.finish, st.time_limit
     ra = RouteArrays(route_table, st.route_length, st.route_ds, st.route_closed,
                      st.route_half_width)
     lag = load_transfer_gain(dt, c)
     # The substeps' scratch, one per call: threads must not share it.
     w_scr = np.empty((N_SCRATCH, N_WHEELS))
     for i in range(lo, hi):
-        cars[C_U0, i] = min(max(actions[i, 0], -1.0), 1.0) * action_scale_0
-        cars[C_U1, i] = min(max(actions[i, 1], -1.0), 1.0) * action_scale_1
+        cars[C_U0, i] = min(max(actions[i, 0], -1.0), 1.0) * st.action_scale_0
+        cars[C_U1, i] = min(max(actions[i, 1], -1.0), 1.0) * st.action_scale_1
         for w in range(N_WHEELS):
             tyre_rows[_R_WEAR_BEFORE, i, w] = wheels[vs.W_WEAR, i, w]
-        advance_car(scalars, wheels, outputs, i, mode, cars[C_U0, i], cars[C_U1, i],
+        advance_car(scalars, wheels, outputs, i, st.mode, cars[C_U0, i], cars[C_U1, i],
                     cars[C_MASS, i], cars[C_T_AIR, i], cars[C_SURFACE, i], cars[C_GRADE, i],
                     c, tc, dt, lag, n_substeps, w_scr)
-        x, y = scalars[vs.S_X, i], scalars[vs.S_Y, i]
-        s, off, road_heading, idx = project_point(ra, x, y, hint[i])
-        ds = s - cars[C_S_LOCAL, i]
-        if ra.closed:
-            # The short way round: a step never covers half a loop.
-            ds -= ra.length * math.floor(ds / ra.length + 0.5)
-        cars[C_S_LOCAL, i], cars[C_OFFSET, i], hint[i] = s, off, idx
-        cars[C_HEADING_ERROR, i] = wrap_angle(scalars[vs.S_YAW, i] - road_heading)
-        cars[C_PROGRESS, i] += ds
-        cars[C_TIME, i] += control_period
-
-        step_distance = _step_distance(scalars[vs.S_VX, i], control_period)
-        cars[C_ODOMETER, i] += step_distance
-        worn = 0.0
-        over = 0.0
-        for w in range(N_WHEELS):
-            wear = wheels[vs.W_WEAR, i, w]
-            dq = wear - tyre_rows[_R_WEAR_BEFORE, i, w]
-            worn += dq
-            tyre_rows[_R_WEAR_RATE, i, w] = dq * MM3_PER_M3 * M_PER_KM / step_distance
-            over += max(wheels[vs.W_TEMPERATURE, i, w] - rw.temperature_threshold, 0.0)
+        place = _follow_route(i, scalars, cars, hint, ra, control_period)
+        tyres = _tyre_toll(i, scalars, wheels, cars, tyre_rows, rw.temperature_threshold,
+                           control_period)
         # The road under the car now: its limit prices this step, its friction and grade are
         # what the next step drives on.
-        road = sample_profile(ra, s)
+        road = sample_profile(ra, place.s)
         cars[C_SURFACE, i] = cars[C_ROAD_FACTOR, i] * road.friction
         cars[C_GRADE, i] = road.grade
-        speed_over = max(scalars[vs.S_VX, i] - road.speed_limit, 0.0)
-        beyond_edge = max(abs(off) - ra.half_width, 0.0)
-        left_road = beyond_edge > ru.verge_width
-        done = cars[C_PROGRESS, i] >= finish - FINISH_TOLERANCE
-        stalled = (not done and ru.stall_speed > 0.0 and scalars[vs.S_VX, i] < ru.stall_speed
-                   and cars[C_TIME, i] >= ru.stall_grace - 1e-9)
-        terms[i, _T_PROGRESS] = rw.progress * ds
-        terms[i, _T_TIME] = -rw.time * control_period
-        terms[i, _T_WEAR] = -rw.wear * worn * MM3_PER_M3
-        terms[i, _T_TEMPERATURE] = -rw.temperature * over * control_period
-        terms[i, _T_SPEEDING] = -rw.speeding * speed_over * control_period
-        terms[i, _T_VERGE] = -rw.verge * beyond_edge * control_period
-        terms[i, _T_OFF_ROAD] = -rw.off_road if left_road else 0.0
-        terms[i, _T_STALL] = -rw.stall if stalled else 0.0
-        terms[i, _T_SUCCESS] = rw.success if done and not left_road else 0.0
-        total = 0.0
-        for j in range(terms.shape[1]):
-            total += terms[i, j]
-        cars[C_REWARD, i] = total
-        flags[_F_SUCCESS, i] = done and not left_road
-        flags[_F_TERMINATED, i] = done or left_road or stalled
-        flags[_F_TRUNCATED, i] = (not flags[_F_TERMINATED, i]) and \
-            cars[C_TIME, i] >= time_limit - 1e-9
-        _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, time_limit,
-                           finish)
+        end = _episode_end(scalars[vs.S_VX, i], cars[C_PROGRESS, i], cars[C_TIME, i],
+                           place.offset, ra.half_width, st.finish, st.time_limit, records.rules)
+        _write_reward(i, terms, cars, place.ds, tyres, scalars[vs.S_VX, i] - road.speed_limit,
+                      end, rw, control_period)
+        flags[_F_SUCCESS, i], flags[_F_TERMINATED, i] = end.success, end.terminated
+        flags[_F_TRUNCATED, i] = end.truncated
+        _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, st.time_limit,
+                           st.finish)
     return -1
+
+
+#: Where a step left a car on the route: ``s``, m along it (in [0, length)), ``offset``, m left
+#: of the centreline, and ``ds``, the progress over the step, m.
+RoutePlace = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples natively
+    "RoutePlace", ["s", "offset", "ds"], module=__name__)
+
+#: What a step cost a car's tyres: ``worn``, m^3 of tread (all four), and ``over``, the sum of
+#: their temperatures above the reward's threshold, K.
+TyreToll = collections.namedtuple(  # noqa: PYI024
+    "TyreToll", ["worn", "over"], module=__name__)
+
+#: How a step ends a car's episode (docs/MODEL.md section 11): ``beyond_edge``, m past the
+#: road's edge; ``left_road`` (past the verge), ``stalled``, ``success`` (finished on the
+#: road), ``terminated`` and ``truncated`` (out of time).
+EpisodeEnd = collections.namedtuple(  # noqa: PYI024
+    "EpisodeEnd", ["beyond_edge", "left_road", "stalled", "success", "terminated", "truncated"],
+    module=__name__)
+
+
+@kernel_inline
+def _follow_route(i, scalars, cars, hint, ra, control_period):
+    """Car ``i`` located on the route after its drive (the projection's local search from its
+    last sample): its place, heading error, progress and time updated."""
+    s, off, road_heading, idx = project_point(ra, scalars[vs.S_X, i], scalars[vs.S_Y, i],
+                                              hint[i])
+    ds = s - cars[C_S_LOCAL, i]
+    if ra.closed:
+        # The short way round: a step never covers half a loop.
+        ds -= ra.length * math.floor(ds / ra.length + 0.5)
+    cars[C_S_LOCAL, i], cars[C_OFFSET, i], hint[i] = s, off, idx
+    cars[C_HEADING_ERROR, i] = wrap_angle(scalars[vs.S_YAW, i] - road_heading)
+    cars[C_PROGRESS, i] += ds
+    cars[C_TIME, i] += control_period
+    return RoutePlace(s, off, ds)
+
+
+@kernel_inline
+def _tyre_toll(i, scalars, wheels, cars, tyre_rows, threshold, control_period):
+    """Car ``i``'s tyres over the step: each one's wear rate per km (into ``tyre_rows``), the
+    odometer advanced, and the step's wear and heat above ``threshold`` (K) for the reward."""
+    step_distance = _step_distance(scalars[vs.S_VX, i], control_period)
+    cars[C_ODOMETER, i] += step_distance
+    worn = 0.0
+    over = 0.0
+    for w in range(N_WHEELS):
+        dq = wheels[vs.W_WEAR, i, w] - tyre_rows[_R_WEAR_BEFORE, i, w]
+        worn += dq
+        tyre_rows[_R_WEAR_RATE, i, w] = dq * MM3_PER_M3 * M_PER_KM / step_distance
+        over += max(wheels[vs.W_TEMPERATURE, i, w] - threshold, 0.0)
+    return TyreToll(worn, over)
+
+
+@kernel_inline
+def _episode_end(vx, progress, time, offset, half_width, finish, time_limit, ru):
+    """Whether a car at ``progress`` (m), ``time`` (s), ``offset`` (m) and speed ``vx`` (m/s)
+    has finished, left the road, stalled or run out of time (the rules ``ru``)."""
+    beyond_edge = max(abs(offset) - half_width, 0.0)
+    left_road = beyond_edge > ru.verge_width
+    done = progress >= finish - FINISH_TOLERANCE
+    stalled = (not done and ru.stall_speed > 0.0 and vx < ru.stall_speed
+               and time >= ru.stall_grace - 1e-9)
+    terminated = done or left_road or stalled
+    truncated = (not terminated) and time >= time_limit - 1e-9
+    return EpisodeEnd(beyond_edge, left_road, stalled, done and not left_road, terminated,
+                      truncated)
+
+
+@kernel_inline
+def _write_reward(i, terms, cars, ds, tyres, speed_over_limit, end, rw, control_period):
+    """Car ``i``'s reward terms (:data:`REWARD_TERMS`, docs/MODEL.md section 11) and their sum
+    for the step: progress ``ds`` (m), the tyres' toll, the speed over the limit (m/s) and how
+    the episode ends."""
+    terms[i, _T_PROGRESS] = rw.progress * ds
+    terms[i, _T_TIME] = -rw.time * control_period
+    terms[i, _T_WEAR] = -rw.wear * tyres.worn * MM3_PER_M3
+    terms[i, _T_TEMPERATURE] = -rw.temperature * tyres.over * control_period
+    terms[i, _T_SPEEDING] = -rw.speeding * max(speed_over_limit, 0.0) * control_period
+    terms[i, _T_VERGE] = -rw.verge * end.beyond_edge * control_period
+    terms[i, _T_OFF_ROAD] = -rw.off_road if end.left_road else 0.0
+    terms[i, _T_STALL] = -rw.stall if end.stalled else 0.0
+    terms[i, _T_SUCCESS] = rw.success if end.success else 0.0
+    total = 0.0
+    for j in range(terms.shape[1]):
+        total += terms[i, j]
+    cars[C_REWARD, i] = total
 
 
 @kernel_inline
