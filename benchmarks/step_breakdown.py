@@ -4,12 +4,15 @@
 
 Drives ``N`` cars (default 4096) for a few steps under uniformly random actions, as
 ``env_throughput.py`` does, and keeps that state. From it, each measurement runs the same
-actions again, on a fresh copy, the best of ``K`` runs:
+actions again, on a fresh copy; the measurements are timed in turns, ``K`` rounds of each in
+one after the other, and each part is the best of its ``K`` runs:
 
 * the environment's whole step (``CarBatch.step``: vehicle, projection onto the route, reward,
   episode end, observation), at the default substeps;
 * the vehicle alone (``step_cars``, the same controls and cars, the same substeps);
-* the rest of the environment's step: the whole step less the vehicle's.
+* the rest of the environment's step: the whole step less the vehicle's, the median over the
+  rounds of each round's difference (timed in the same round, both see the machine alike; two
+  bests taken at different moments could differ by more than the rest on a busy machine).
 
 Each is printed in microseconds per car-step and as a share of the whole step (the baseline).
 
@@ -17,7 +20,8 @@ Then the single env's step (``gymnasium.make("TyreWear-v0")``, ``M`` steps of un
 actions, resets included, the best of ``K``) against its parts: the compiled call (the car's
 step and its info block, :func:`~tyrewear_gym.envs.info.single_step_kernel`), of which the call's
 dispatch alone (no car stepped), the info dict made of the block, and the rest (Python: the
-action's conversion and checks, the observation's copy, Gymnasium's wrappers).
+action's conversion and checks, the observation's copy, Gymnasium's wrappers), timed in turns
+the same way.
 """
 
 from __future__ import annotations
@@ -77,26 +81,36 @@ class _Runs:
                       t_air=cars.t_air, surface=cars.surface, duration=cfg.control_period,
                       n_substeps=n_substeps)
 
-    def best_seconds(self, steps: Callable[[CarBatch], None], repeats: int) -> float:
-        """Fewest seconds of ``repeats`` runs of ``steps``, each on a fresh copy of the kept
-        state (the copy is not timed)."""
-        times = []
-        for _ in range(repeats):
+    def on_a_copy(self, steps: Callable[[CarBatch], None]) -> Callable[[], float]:
+        """A timed run of ``steps`` on a fresh copy of the kept state (the copy is not timed);
+        each call returns its seconds."""
+        def timed() -> float:
             batch = copy.deepcopy(self.kept)
             start = time.perf_counter()
             steps(batch)
-            times.append(time.perf_counter() - start)
-        return min(times)
+            return time.perf_counter() - start
+
+        return timed
 
 
-def _best_us(run: Callable[[], None], steps: int, repeats: int) -> float:
-    """Fewest microseconds per step of ``repeats`` runs of ``run`` (``steps`` steps each)."""
-    times = []
-    for _ in range(repeats):
+def _seconds(run: Callable[[], None]) -> Callable[[], float]:
+    """``run``, timed: each call returns its seconds."""
+    def timed() -> float:
         start = time.perf_counter()
         run()
-        times.append(time.perf_counter() - start)
-    return min(times) * 1e6 / steps
+        return time.perf_counter() - start
+
+    return timed
+
+
+def timed_in_turns(runs: dict[str, Callable[[], float]], repeats: int) -> dict[str, np.ndarray]:
+    """Seconds of each of ``runs`` (each call returns its seconds) in each of ``repeats``
+    rounds; a round times every run once, in turn."""
+    seconds = {name: np.empty(repeats) for name in runs}
+    for k in range(repeats):
+        for name, run in runs.items():
+            seconds[name][k] = run()
+    return seconds
 
 
 def single_env_rows(route: str, steps: int, repeats: int, seed: int = 0) -> list:
@@ -114,7 +128,6 @@ def single_env_rows(route: str, steps: int, repeats: int, seed: int = 0) -> list
                 env.reset()
 
     whole()  # warm-up: compiled code loaded
-    t_whole = _best_us(whole, steps, repeats)
     # The parts, replaying the same actions from the same start on the env itself (resets
     # included in the compiled call's row, as in the whole step's).
     core_env = env.unwrapped
@@ -141,14 +154,16 @@ def single_env_rows(route: str, steps: int, repeats: int, seed: int = 0) -> list
     call()
     dispatch()
     core_env.reset(seed=seed)
-    t_call = _best_us(call, steps, repeats)
-    t_info = _best_us(info_dict, steps, repeats)
+    us = {name: t * 1e6 / steps for name, t in timed_in_turns(
+        {"whole": _seconds(whole), "call": _seconds(call), "dispatch": _seconds(dispatch),
+         "info": _seconds(info_dict)}, repeats).items()}
     return [
-        ("single env step (gymnasium.make)", t_whole),
-        ("  compiled call: step and info block", t_call),
-        ("    of which the call's dispatch (no car)", _best_us(dispatch, steps, repeats)),
-        ("  info dict from the block", t_info),
-        ("  the rest: Python, obs copy, wrappers", t_whole - t_call - t_info),
+        ("single env step (gymnasium.make)", float(us["whole"].min())),
+        ("  compiled call: step and info block", float(us["call"].min())),
+        ("    of which the call's dispatch (no car)", float(us["dispatch"].min())),
+        ("  info dict from the block", float(us["info"].min())),
+        ("  the rest: Python, obs copy, wrappers",
+         float(np.median(us["whole"] - us["call"] - us["info"]))),
     ]
 
 
@@ -156,7 +171,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cars", type=int, default=4096, help="cars in the batch")
     parser.add_argument("--route", default="country", help="route of the cars")
-    parser.add_argument("--repeats", type=int, default=5, help="timed runs; the best counts")
+    parser.add_argument("--repeats", type=int, default=5,
+                        help="rounds of timed runs, each part once a round; the best counts")
     parser.add_argument("--single-steps", type=int, default=20_000,
                         help="steps of each single-env run (0: no single-env table)")
     args = parser.parse_args()
@@ -167,23 +183,27 @@ def main() -> None:
     runs = _Runs(args.cars, args.route)
     substeps = runs.kept.config.n_substeps
     per_car_step = 1e6 / (TIMED_STEPS * args.cars)
-    whole = runs.best_seconds(runs.env_steps, args.repeats) * per_car_step
-    vehicle = runs.best_seconds(partial(runs.vehicle_steps, n_substeps=substeps),
-                                args.repeats) * per_car_step
+    us = {name: t * per_car_step for name, t in timed_in_turns(
+        {"whole": runs.on_a_copy(runs.env_steps),
+         "vehicle": runs.on_a_copy(partial(runs.vehicle_steps, n_substeps=substeps))},
+        args.repeats).items()}
+    whole, vehicle = float(us["whole"].min()), float(us["vehicle"].min())
     rows = [
         (f"environment step ({substeps} vehicle substeps)", whole),
         (f"  vehicle alone, {substeps} substeps", vehicle),
         ("    one substep, on average", vehicle / substeps),
-        ("  the rest: projection, reward, observation", whole - vehicle),
+        ("  the rest: projection, reward, observation",
+         float(np.median(us["whole"] - us["vehicle"]))),
     ]
-    print(f"{args.cars} cars on {args.route}, random actions, best of {args.repeats}")
+    print(f"{args.cars} cars on {args.route}, random actions, timed in turns, best of "
+          f"{args.repeats} (the rest: the median round's difference)")
     print(f"{'part':<44} {'us per car-step':>16} {'share of the step':>18}")
     for name, t in rows:
         print(f"{name:<44} {t:>16.2f} {t / whole:>18.2f}")
     if args.single_steps:
         single = single_env_rows(args.route, args.single_steps, args.repeats)
         print(f"\nsingle env on {args.route}, random actions, {args.single_steps} steps, "
-              f"best of {args.repeats}")
+              f"timed in turns, best of {args.repeats} (the rest: the median round's)")
         print(f"{'part':<44} {'us per step':>16} {'share of the step':>18}")
         for name, t in single:
             print(f"{name:<44} {t:>16.2f} {t / single[0][1]:>18.2f}")
