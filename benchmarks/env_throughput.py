@@ -71,28 +71,29 @@ def _single_env_run(env_id: str, steps: int, seed: int = 0,
     return (lambda: steps / _timed(run, actions)), env
 
 
-#: A row's rates and its ratio to CartPole: ``cartpole`` and ``rate`` the best of their runs;
-#: ``ratio`` the median over the row's runs of each run's rate over the mean of the two CartPole
-#: runs either side of it, ``low`` and ``high`` the least and greatest of those ratios.
+#: A row's rates and its ratio to CartPole (or to another baseline): ``cartpole`` and ``rate``
+#: the best of their runs; ``ratio`` the median over the row's runs of each run's rate over the
+#: mean of the two baseline runs either side of it, ``low`` and ``high`` the least and greatest
+#: of those ratios.
 PairedRates = collections.namedtuple(  # noqa: PYI024
     "PairedRates", ["cartpole", "rate", "ratio", "low", "high"])
 
 
-def paired_rates(cartpole: Callable[[], float], timed: Callable[[], float],
+def paired_rates(baseline: Callable[[], float], timed: Callable[[], float],
                  repeats: int) -> PairedRates:
-    """``repeats`` runs of ``timed``, each between two runs of ``cartpole`` (CartPole, the row,
+    """``repeats`` runs of ``timed``, each between two runs of ``baseline`` (CartPole, the row,
     CartPole, the row, ..., CartPole; each call returns its rate).
 
-    On a machine whose other load comes and goes, a run and the CartPole runs either side of
+    On a machine whose other load comes and goes, a run and the baseline runs either side of
     it see the same moments, so their ratio measures the environments rather than when each
     was timed; the median of those ratios lets no single disturbed run decide. The best of
     either's runs (timeit's convention) would pair moments apart.
     """
-    carts = [cartpole()]
+    carts = [baseline()]
     rates = []
     for _ in range(repeats):
         rates.append(timed())
-        carts.append(cartpole())
+        carts.append(baseline())
     ratios = [rate / (0.5 * (carts[k] + carts[k + 1])) for k, rate in enumerate(rates)]
     return PairedRates(max(carts), max(rates), float(np.median(ratios)), min(ratios),
                        max(ratios))
@@ -199,7 +200,7 @@ def main() -> None:
     for n in VECTOR_SIZES:
         timed, env = vector_env_run(n, args.route)
         memory[n] = state_bytes_per_car(env)
-        default_rate = row(f"TyreWearVectorEnv x {n}", "car-steps/s", (timed, env))
+        row(f"TyreWearVectorEnv x {n}", "car-steps/s", (timed, env))
     cores = available_cores()
     for n in THREADED_SIZES:
         row(f"  x {n}, threads={cores}", "car-steps/s",
@@ -208,13 +209,20 @@ def main() -> None:
     n = VECTOR_SIZES[-1]
     row(f"  x {n}, n_substeps={MORE_SUBSTEPS}", "car-steps/s",
         vector_env_run(n, args.route, n_substeps=MORE_SUBSTEPS))
-    thesis_rate = row(f"  x {n}, TyreParams.thesis()", "car-steps/s",
-                      vector_env_run(n, args.route, tyre=TyreParams.thesis()))
+    row(f"  x {n}, TyreParams.thesis()", "car-steps/s",
+        vector_env_run(n, args.route, tyre=TyreParams.thesis()))
     cart_env.close()
+    # The two tyres against each other, each thesis run between two default runs.
+    (default, default_env), (thesis, thesis_env) = (
+        vector_env_run(n, args.route), vector_env_run(n, args.route, tyre=TyreParams.thesis()))
+    cost = paired_rates(default, thesis, repeats)
+    default_env.close()
+    thesis_env.close()
     _print_rows(rows)
     print(f"memory per car (batched state, 4096 cars): {memory[VECTOR_SIZES[-1]] / 1024:.2f} KiB")
     print(f"cost of the default tyre's physics over the thesis' at {n} cars: "
-          f"{thesis_rate / default_rate - 1:+.1%} per car-step")
+          f"{cost.ratio - 1:+.1%} per car-step (the median of {repeats} thesis runs, each "
+          f"between two default runs; {cost.low - 1:+.1%} to {cost.high - 1:+.1%})")
     print("where a car-step's time goes: python benchmarks/step_breakdown.py")
 
 
