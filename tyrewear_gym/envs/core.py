@@ -285,8 +285,8 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
     return -1
 
 
-#: Where a step left a car on the route: ``s``, m along it (in [0, length)), ``offset``, m left
-#: of the centreline, and ``ds``, the progress over the step, m.
+#: Where a step left a car on the route: ``s``, m along it (in [0, length], [0, length) on a
+#: loop), ``offset``, m left of the centreline, and ``ds``, the progress over the step, m.
 RoutePlace = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples natively
     "RoutePlace", ["s", "offset", "ds"], module=__name__)
 
