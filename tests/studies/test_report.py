@@ -93,7 +93,7 @@ def _calls(path: Path) -> set[str]:
     return names
 
 
-@pytest.mark.parametrize("module", ["agents/evaluation.py",
+@pytest.mark.parametrize("module", ["agents/evaluation/outputs.py", "agents/evaluation/tables.py",
                                     "tyrewear_gym/studies/speed_profile/report.py",
                                     "tyrewear_gym/studies/validation/output.py",
                                     "tyrewear_gym/studies/_plotting.py"])
