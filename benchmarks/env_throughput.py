@@ -38,7 +38,7 @@ import numpy as np  # noqa: E402
 
 import tyrewear_gym  # noqa: E402, F401  (registers TyreWear-v0)
 from tyrewear_gym.envs import TyreWearVectorEnv  # noqa: E402
-from tyrewear_gym.envs.core import available_cores  # noqa: E402
+from tyrewear_gym.envs.threads import available_cores  # noqa: E402
 from tyrewear_gym.physics import TyreParams  # noqa: E402
 
 VECTOR_SIZES = (1, 64, 1024, 4096)

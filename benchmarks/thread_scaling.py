@@ -34,7 +34,7 @@ import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
 from tyrewear_gym.envs import TyreWearVectorEnv  # noqa: E402
-from tyrewear_gym.envs.core import available_cores  # noqa: E402
+from tyrewear_gym.envs.threads import available_cores  # noqa: E402
 
 #: Elements of each thread's array of the cache loop (32 KiB), and its passes over it a run.
 CACHE_ELEMENTS = 4096

@@ -61,5 +61,5 @@ kernel = njit(cache=True, error_model="numpy")
 #: take, several times a substep.
 kernel_inline = njit(cache=True, error_model="numpy", inline="always")
 #: ``@kernel`` that releases the GIL, for the kernels that threads run on parts of a batch at
-#: once (``envs.core.run_parts``).
+#: once (``envs.threads.run_parts``).
 kernel_nogil = njit(cache=True, error_model="numpy", nogil=True)

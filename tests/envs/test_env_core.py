@@ -13,12 +13,11 @@ import pytest
 from tyrewear_gym.envs import (
     EnvConfig,
     RewardWeights,
-    TyreWearEnv,
     TyreWearVectorEnv,
     core,
     make_config,
 )
-from tyrewear_gym.envs.config import PARALLEL_MIN_CARS, Randomisation
+from tyrewear_gym.envs.config import Randomisation
 
 
 def test_car_row_constants_name_the_rows_of_the_buffer():
@@ -147,25 +146,6 @@ def test_uneven_parts_are_bit_identical_too(n, threads):
     assert _identical(_drive(n, 1, 40), _drive(n, threads, 40))
 
 
-def test_the_threads_share_out_every_part_once():
-    calls = []
-
-    def record(lo, hi, *args):
-        calls.append((lo, hi, args))
-        return 7 if lo == 11 else -1
-
-    assert core.run_parts(record, 45, 2, ("x",)) == 7  # the largest value returned
-    assert sorted(calls) == [(0, 5, ("x",)), (5, 11, ("x",)), (11, 16, ("x",)),
-                             (16, 22, ("x",)), (22, 28, ("x",)), (28, 33, ("x",)),
-                             (33, 39, ("x",)), (39, 45, ("x",))]
-    calls.clear()
-    assert core.run_parts(record, 3, 2, ()) == -1  # never an empty part
-    assert sorted(calls) == [(0, 1, ()), (1, 2, ()), (2, 3, ())]
-    calls.clear()
-    core.run_parts(record, 45, 1, ())  # one thread: one call over every car
-    assert calls == [(0, 45, ())]
-
-
 def test_tyre_life_on_threads_is_bit_identical():
     lives = []
     for threads in (1, 2):
@@ -177,16 +157,6 @@ def test_tyre_life_on_threads_is_bit_identical():
     assert all(np.isfinite(life.km).all() for life in lives)
     assert lives[0].km.tobytes() == lives[1].km.tobytes()
     assert lives[0].now_km.tobytes() == lives[1].now_km.tobytes()
-
-
-def test_threads_default_by_batch_size():
-    assert core.batch_threads(1, None) == 1
-    assert core.batch_threads(PARALLEL_MIN_CARS - 1, None) == 1
-    assert core.batch_threads(PARALLEL_MIN_CARS, None) == core.available_cores()
-    assert core.batch_threads(3, 8) == 3  # never more threads than cars
-    assert core.batch_threads(100, 2) == 2
-    # The single env is a batch of one: always the calling thread.
-    assert TyreWearEnv(route="straight", threads=4)._batch.threads == 1
 
 
 def test_a_bad_action_steps_no_car_with_threads():
@@ -268,13 +238,3 @@ def test_each_preview_entry_is_read_once_at_its_own_station():
                            (ob.I_GRADE, ob.GRADE_PREVIEW_M)):
         expected.update({start + j: d for j, d in enumerate(preview)})
     assert read == expected
-
-
-def test_the_worker_pool_is_reused_and_grows_when_more_threads_are_asked():
-    pool = core._WorkerPool()
-    one = pool.executor(1)
-    assert pool.executor(1) is one
-    three = pool.executor(3)
-    assert three is not one
-    assert pool.executor(2) is three  # enough workers already
-    three.shutdown()
