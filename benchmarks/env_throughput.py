@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import collections
 import os
-import time
 from collections.abc import Callable
 
 # numpy's BLAS must not spread out; the batched step's threads are chosen row by row.
@@ -35,6 +34,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
+from _timing import seconds  # noqa: E402
 
 import tyrewear_gym  # noqa: E402, F401  (registers TyreWear-v0)
 from tyrewear_gym.envs import TyreWearVectorEnv  # noqa: E402
@@ -68,7 +68,7 @@ def _single_env_run(env_id: str, steps: int, seed: int = 0,
                 env.reset()
 
     run(actions[:100])  # warm-up: compiled code loaded, caches hot
-    return (lambda: steps / _timed(run, actions)), env
+    return (lambda: steps / seconds(run, actions)), env
 
 
 #: A row's rates and its ratio to CartPole (or to another baseline): ``cartpole`` and ``rate``
@@ -115,7 +115,7 @@ def sync_vector_run(route: str, steps: int, seed: int = 0) -> tuple[Callable[[],
             env.step(a)  # autoreset: the next step resets the cars that ended
 
     run(actions[:20])  # warm-up
-    return (lambda: len(actions) * SYNC_ENVS / _timed(run, actions)), env
+    return (lambda: len(actions) * SYNC_ENVS / seconds(run, actions)), env
 
 
 def vector_env_run(n: int, route: str, seed: int = 0, n_substeps: int | None = None,
@@ -139,19 +139,12 @@ def vector_env_run(n: int, route: str, seed: int = 0, n_substeps: int | None = N
 
     run(rng.uniform(-1, 1, size=(2, n, 2)).astype(np.float32))  # warm-up
     actions = rng.uniform(-1, 1, size=(steps, n, 2)).astype(np.float32)
-    return (lambda: steps * n / _timed(run, actions)), env
+    return (lambda: steps * n / seconds(run, actions)), env
 
 
 def state_bytes_per_car(env: TyreWearVectorEnv) -> float:
     """Bytes of the batched state per car."""
     return sum(x.nbytes for x in env.batch.buffers.per_car()) / env.num_envs
-
-
-def _timed(run: Callable[[object], None], batch: object) -> float:
-    """Seconds ``run(batch)`` takes."""
-    start = time.perf_counter()
-    run(batch)
-    return time.perf_counter() - start
 
 
 def _print_rows(rows: list[tuple[str, str, PairedRates]]) -> None:

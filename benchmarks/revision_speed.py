@@ -28,8 +28,9 @@ import subprocess
 import sys
 import tarfile
 import tempfile
-import time
 import warnings
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from types import ModuleType
 
@@ -38,6 +39,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
+from _timing import in_turns, seconds  # noqa: E402
 
 import tyrewear_gym  # noqa: E402
 from tyrewear_gym.envs import vector_env as current_vector_env  # noqa: E402
@@ -107,15 +109,17 @@ def timed_rates(modules: dict[str, ModuleType], n: int, threads: int, route: str
         for a in actions[:2]:  # warm-up
             step(a)
         steppers[label] = env, step
-    best = dict.fromkeys(modules, 0.0)
-    for _ in range(rounds):
-        for label, (env, step) in steppers.items():
-            env.reset(seed=0)
-            start = time.perf_counter()
-            for a in actions:
-                step(a)
-            best[label] = max(best[label], steps * n / (time.perf_counter() - start))
-    return best
+    def replay(step: Callable[[np.ndarray], object]) -> None:
+        for a in actions:
+            step(a)
+
+    def rate(env: object, step: Callable[[np.ndarray], object]) -> float:
+        env.reset(seed=0)
+        return steps * n / seconds(replay, step)
+
+    rates = in_turns({label: partial(rate, *stepper) for label, stepper in steppers.items()},
+                     rounds)
+    return {label: float(r.max()) for label, r in rates.items()}
 
 
 def main() -> None:

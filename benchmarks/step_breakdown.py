@@ -29,7 +29,6 @@ from __future__ import annotations
 import argparse
 import copy
 import os
-import time
 from collections.abc import Callable
 from functools import partial
 
@@ -38,6 +37,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
+from _timing import in_turns, seconds  # noqa: E402
 
 import tyrewear_gym  # noqa: E402, F401  (registers TyreWear-v0)
 from tyrewear_gym.envs import TyreWearVectorEnv, info  # noqa: E402
@@ -67,6 +67,9 @@ class _Runs:
         for a in self.actions:
             probe.step(a)
             self.controls.append((probe.cars.u0.copy(), probe.cars.u1.copy()))
+        # The vehicle alone's compiled code too: a first round that compiled it would put the
+        # compilation into that round's difference.
+        self.vehicle_steps(copy.deepcopy(self.kept), probe.config.n_substeps)
 
     def env_steps(self, batch: CarBatch) -> None:
         """The environment's steps."""
@@ -84,33 +87,7 @@ class _Runs:
     def on_a_copy(self, steps: Callable[[CarBatch], None]) -> Callable[[], float]:
         """A timed run of ``steps`` on a fresh copy of the kept state (the copy is not timed);
         each call returns its seconds."""
-        def timed() -> float:
-            batch = copy.deepcopy(self.kept)
-            start = time.perf_counter()
-            steps(batch)
-            return time.perf_counter() - start
-
-        return timed
-
-
-def _seconds(run: Callable[[], None]) -> Callable[[], float]:
-    """``run``, timed: each call returns its seconds."""
-    def timed() -> float:
-        start = time.perf_counter()
-        run()
-        return time.perf_counter() - start
-
-    return timed
-
-
-def timed_in_turns(runs: dict[str, Callable[[], float]], repeats: int) -> dict[str, np.ndarray]:
-    """Seconds of each of ``runs`` (each call returns its seconds) in each of ``repeats``
-    rounds; a round times every run once, in turn."""
-    seconds = {name: np.empty(repeats) for name in runs}
-    for k in range(repeats):
-        for name, run in runs.items():
-            seconds[name][k] = run()
-    return seconds
+        return lambda: seconds(steps, copy.deepcopy(self.kept))
 
 
 def single_env_rows(route: str, steps: int, repeats: int, seed: int = 0) -> list:
@@ -154,9 +131,9 @@ def single_env_rows(route: str, steps: int, repeats: int, seed: int = 0) -> list
     call()
     dispatch()
     core_env.reset(seed=seed)
-    us = {name: t * 1e6 / steps for name, t in timed_in_turns(
-        {"whole": _seconds(whole), "call": _seconds(call), "dispatch": _seconds(dispatch),
-         "info": _seconds(info_dict)}, repeats).items()}
+    runs = {"whole": whole, "call": call, "dispatch": dispatch, "info": info_dict}
+    us = {name: t * 1e6 / steps for name, t in in_turns(
+        {name: partial(seconds, run) for name, run in runs.items()}, repeats).items()}
     return [
         ("single env step (gymnasium.make)", float(us["whole"].min())),
         ("  compiled call: step and info block", float(us["call"].min())),
@@ -183,7 +160,7 @@ def main() -> None:
     runs = _Runs(args.cars, args.route)
     substeps = runs.kept.config.n_substeps
     per_car_step = 1e6 / (TIMED_STEPS * args.cars)
-    us = {name: t * per_car_step for name, t in timed_in_turns(
+    us = {name: t * per_car_step for name, t in in_turns(
         {"whole": runs.on_a_copy(runs.env_steps),
          "vehicle": runs.on_a_copy(partial(runs.vehicle_steps, n_substeps=substeps))},
         args.repeats).items()}

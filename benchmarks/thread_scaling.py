@@ -24,13 +24,13 @@ import argparse
 import collections
 import math
 import os
-import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from _timing import in_turns, seconds  # noqa: E402
 from numba import njit  # noqa: E402
 
 from tyrewear_gym.envs import TyreWearVectorEnv  # noqa: E402
@@ -72,24 +72,24 @@ def stream_loop(a: np.ndarray, out: np.ndarray, passes: int) -> None:
 
 def _on_threads(work: Callable[[int], None], threads: int, pool: ThreadPoolExecutor) -> float:
     """Seconds for ``threads`` copies of ``work(k)`` at once (``k`` the copy's index)."""
-    start = time.perf_counter()
-    futures = [pool.submit(work, k) for k in range(1, threads)]
-    work(0)
-    for f in futures:
-        f.result()
-    return time.perf_counter() - start
+    def together() -> None:
+        futures = [pool.submit(work, k) for k in range(1, threads)]
+        work(0)
+        for f in futures:
+            f.result()
+
+    return seconds(together)
 
 
 def scalings(work: dict[str, tuple[Callable[[], float], Callable[[], float]]],
              rounds: int) -> dict[str, Scaling]:
     """Each workload's :data:`Scaling` from its ``(one thread, many threads)`` timed runs (each
     call returns a rate): in each of ``rounds`` rounds every workload's two runs, in turn."""
-    ratios: dict[str, list[float]] = {name: [] for name in work}
-    for _ in range(rounds):
-        for name, (one, many) in work.items():
-            rate_one = one()
-            ratios[name].append(many() / rate_one)
-    return {name: Scaling(float(np.median(r)), min(r), max(r)) for name, r in ratios.items()}
+    runs = {(name, t): run for name, pair in work.items() for t, run in zip((1, 2), pair)}
+    rates = in_turns(runs, rounds)
+    ratios = {name: rates[name, 2] / rates[name, 1] for name in work}
+    return {name: Scaling(float(np.median(r)), float(r.min()), float(r.max()))
+            for name, r in ratios.items()}
 
 
 def loop_rates(threads: int, pool: ThreadPoolExecutor) -> dict[str, tuple[Callable[[], float],
@@ -126,12 +126,13 @@ def step_rates(n: int, threads: int, route: str,
     actions = rng.uniform(-1.0, 1.0, size=(STEPS, n, 2))
     envs = [TyreWearVectorEnv(num_envs=n, route=route, threads=t) for t in (1, threads)]
 
-    def run(env: TyreWearVectorEnv) -> float:
-        env.reset(seed=seed)
-        start = time.perf_counter()
+    def replay(env: TyreWearVectorEnv) -> None:
         for a in actions:
             env.batch.step(a)
-        return STEPS * n / (time.perf_counter() - start)
+
+    def run(env: TyreWearVectorEnv) -> float:
+        env.reset(seed=seed)
+        return STEPS * n / seconds(replay, env)
 
     for env in envs:
         run(env)  # warm-up: compiled code loaded, the threads started
