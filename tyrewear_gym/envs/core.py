@@ -62,8 +62,9 @@ def _preview_slots() -> tuple[np.ndarray, np.ndarray]:
 
 
 #: Look-ahead distances sampled for the observation, m, and per station its entries of
-#: curvature, speed limit and grade (columns; -1: not read there).
+#: curvature, speed limit and grade (the columns below; -1: not read there).
 _PREVIEW_AHEAD, _PREVIEW_SLOTS = _preview_slots()
+_SLOT_CURVATURE, _SLOT_SPEED_LIMIT, _SLOT_GRADE = range(3)
 
 
 class Cars(NamedTuple):
@@ -166,8 +167,9 @@ def _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, ti
     for k in range(_PREVIEW_AHEAD.shape[0]):
         # One sample per station serves every preview that reads there.
         road = sample_profile(ra, s + _PREVIEW_AHEAD[k])
-        curvature, speed_limit, grade = (_PREVIEW_SLOTS[k, 0], _PREVIEW_SLOTS[k, 1],
-                                         _PREVIEW_SLOTS[k, 2])
+        curvature = _PREVIEW_SLOTS[k, _SLOT_CURVATURE]
+        speed_limit = _PREVIEW_SLOTS[k, _SLOT_SPEED_LIMIT]
+        grade = _PREVIEW_SLOTS[k, _SLOT_GRADE]
         if curvature >= 0:
             _put(obs, i, curvature, road.curvature)
         if speed_limit >= 0:

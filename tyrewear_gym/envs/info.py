@@ -189,9 +189,9 @@ def vector_info(batch: CarBatch) -> dict[str, Any]:
     Each entry is a fresh copy of the one row of the batch's buffers it reads (copying whole
     buffers, most of whose rows the info does not show, cost most of its time).
     """
-    scalars, wheels, outputs, cars = (batch.buffers.scalars, batch.buffers.wheels,
-                                      batch.buffers.outputs, batch.buffers.cars)
-    terms = batch.terms.copy()
+    b = batch.buffers
+    scalars, wheels, outputs, cars = b.scalars, b.wheels, b.outputs, b.cars
+    terms = b.terms.copy()
     life = batch.tyre_life()
     info = {
         "distance": cars[C_PROGRESS].copy(),
