@@ -8,6 +8,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tyrewear_gym.physics import FrictionLaw, TyreParams, friction_coefficients, savkoor_mu
+from tyrewear_gym.physics.friction import (
+    SAVKOOR_MIN_PRESSURE_RATIO,
+    friction_held_kernel,
+    friction_kernel,
+    pressure_factor_kernel,
+)
 
 P = TyreParams()
 pressures = st.floats(0.5e5, 5e5)
@@ -90,3 +96,22 @@ def test_broadcasting():
     assert savkoor_mu(np.full((3, 1), 2e5), np.arange(4.0)).shape == (3, 4)
     mu_s, mu_k = friction_coefficients(np.full((3, 1), 2e5), np.arange(4.0))
     assert mu_s.shape == mu_k.shape == (3, 4)
+
+
+@settings(max_examples=100, deadline=None)
+@given(p=st.floats(1e3, 5e5), v=slip_speeds, surface=st.floats(0.05, 1.0),
+       law=st.sampled_from(list(FrictionLaw)))
+def test_the_pressure_factor_is_savkoors_power_and_the_held_law_uses_it(p, v, surface, law):
+    """The factor the vehicle's substeps hold (docs/MODEL.md section 10.1) is Savkoor's
+    ``(P_ref / P)^k``, floored at a tenth of ``P_ref``, and 1 for the laws that do not see the
+    pressure; friction at the factor of ``P`` is friction at ``P``, bit for bit."""
+    c = P.replace(friction_law=law).consts()
+    factor = pressure_factor_kernel(p, c)
+    if law == FrictionLaw.SAVKOOR:
+        floor = SAVKOOR_MIN_PRESSURE_RATIO * P.p_ref
+        assert factor == pytest.approx((P.p_ref / max(p, floor)) ** P.k, rel=1e-14)
+    else:
+        assert factor == 1.0
+    assert friction_held_kernel(factor, v, surface, c) == friction_kernel(p, v, surface, c)
+    mu_s, mu_k = friction_coefficients(p, v, surface, params=P.replace(friction_law=law))
+    assert friction_held_kernel(factor, v, surface, c) == (mu_s, mu_k)

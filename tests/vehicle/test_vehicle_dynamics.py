@@ -15,7 +15,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st_
 
-from tyrewear_gym.physics import G, brush_forces, gauge_pressure, savkoor_mu
+from tyrewear_gym.physics import FrictionLaw, G, brush_forces, gauge_pressure, savkoor_mu
 from tyrewear_gym.vehicle import (
     DEFAULT_SUBSTEPS,
     SLIP_MODE,
@@ -442,3 +442,33 @@ def test_extreme_inputs_stay_finite(speed, u0, u1):
                       + 1e-6)
         assert abs(st.steer[0]) <= p.max_steer + 1e-12
         assert abs(st.vx[0]) < 80.0 and math.isfinite(st.x[0])
+
+
+def _control_steps(p: VehicleParams, seconds: float, split: bool):
+    """A braking turn from 100 km/h, one control step (``DEFAULT_SUBSTEPS`` substeps) at a
+    time, or with each substep a step of its own (``split``)."""
+    st = initial_state(1, p, speed=V100)
+    out = VehicleOutputs.empty(1)
+    for _ in range(int(round(seconds / DT))):
+        if split:
+            for _ in range(DEFAULT_SUBSTEPS):
+                step_cars(st, out, p, -0.3, 0.04, duration=DT / DEFAULT_SUBSTEPS, n_substeps=1)
+        else:
+            step_cars(st, out, p, -0.3, 0.04)
+    return st
+
+
+def test_a_control_step_holds_only_the_friction_pressure_factor():
+    """A control step's substeps are its substeps stepped one by one, but for the friction's
+    pressure factor, held over the control step (docs/MODEL.md section 10.1): bit for bit under
+    Coulomb's law, which has no such factor, and within parts per million under Savkoor's."""
+    coulomb = P.replace(tyre=P.tyre.replace(friction_law=FrictionLaw.COULOMB))
+    held, split = _control_steps(coulomb, 3.0, False), _control_steps(coulomb, 3.0, True)
+    for name in ("vx", "vy", "x", "y", "omega", "temperature", "wear"):
+        np.testing.assert_array_equal(getattr(held, name), getattr(split, name), err_msg=name)
+    held, split = _control_steps(P, 3.0, False), _control_steps(P, 3.0, True)
+    assert not np.array_equal(held.wear, split.wear)  # Savkoor's factor is held
+    np.testing.assert_allclose(held.wear, split.wear, rtol=1e-5)
+    np.testing.assert_allclose(held.temperature - P.tyre.t_cold,
+                               split.temperature - P.tyre.t_cold, rtol=1e-5)
+    np.testing.assert_allclose(held.x, split.x, rtol=1e-6)

@@ -33,13 +33,29 @@ SAVKOOR_MIN_PRESSURE_RATIO: float = 0.1
 
 
 @kernel
+def savkoor_pressure_factor_kernel(pressure: float, k: float, p_ref: float) -> float:
+    """The pressure's factor in Savkoor's law (thesis 4-9), ``(P_ref / P)^k``, with ``P`` no
+    lower than :data:`SAVKOOR_MIN_PRESSURE_RATIO` ``P_ref`` (finite for every P)."""
+    p = max(pressure, SAVKOOR_MIN_PRESSURE_RATIO * p_ref)
+    # exp(k log x) is x**k at a third of the cost of a general power.
+    return math.exp(k * math.log(p_ref / p))
+
+
+@kernel
+def savkoor_speed_law_kernel(pressure_factor: float, slip_speed: float, mu0: float,
+                             a_mu: float) -> float:
+    """Savkoor's sliding friction from its pressure factor (thesis 4-9):
+    ``factor mu0 / (1 + a_mu |v|)``."""
+    return pressure_factor * mu0 / (1.0 + a_mu * abs(slip_speed))
+
+
+@kernel
 def savkoor_kernel(pressure: float, slip_speed: float, mu0: float, k: float, a_mu: float,
                    p_ref: float) -> float:
     """Savkoor's sliding friction (thesis 4-9): ``(P_ref / P)^k mu0 / (1 + a_mu |v|)``, with
     ``P`` no lower than :data:`SAVKOOR_MIN_PRESSURE_RATIO` ``P_ref`` (finite for every P)."""
-    p = max(pressure, SAVKOOR_MIN_PRESSURE_RATIO * p_ref)
-    # exp(k log x) is x**k at a third of the cost of a general power.
-    return math.exp(k * math.log(p_ref / p)) * mu0 / (1.0 + a_mu * abs(slip_speed))
+    return savkoor_speed_law_kernel(savkoor_pressure_factor_kernel(pressure, k, p_ref),
+                                    slip_speed, mu0, a_mu)
 
 
 @kernel
@@ -49,16 +65,35 @@ def stribeck_kernel(slip_speed: float, mu_s: float, mu_c: float, v_s: float) -> 
 
 
 @kernel
-def friction_kernel(pressure: float, slip_speed: float, surface: float, c) -> tuple[float, float]:
-    """Static and sliding friction ``(mu_s, mu_k)`` under the law ``c.friction_law``."""
+def pressure_factor_kernel(pressure: float, c) -> float:
+    """The factor the gauge pressure ``pressure`` (Pa) gives the sliding friction under the law
+    ``c.friction_law``: Savkoor's ``(P_ref / P)^k``; 1 under the laws that do not see it."""
+    if int(c.friction_law) == _SAVKOOR:
+        return savkoor_pressure_factor_kernel(pressure, c.k, c.p_ref)
+    return 1.0
+
+
+@kernel
+def friction_held_kernel(pressure_factor: float, slip_speed: float, surface: float,
+                         c) -> tuple[float, float]:
+    """Static and sliding friction ``(mu_s, mu_k)`` under the law ``c.friction_law``, with the
+    pressure's factor given (:func:`pressure_factor_kernel`): the vehicle's step holds it over
+    a control step (docs/MODEL.md section 10.1)."""
     law = int(c.friction_law)
     if law == _SAVKOOR:
-        mu_k = savkoor_kernel(pressure, slip_speed, c.mu0, c.k, c.a_mu, c.p_ref)
+        mu_k = savkoor_speed_law_kernel(pressure_factor, slip_speed, c.mu0, c.a_mu)
     elif law == _COULOMB:
         mu_k = c.mu0
     else:
         mu_k = stribeck_kernel(slip_speed, c.mu0, c.stribeck_mu_c, c.stribeck_speed)
     return surface * c.mu0, surface * mu_k
+
+
+@kernel
+def friction_kernel(pressure: float, slip_speed: float, surface: float, c) -> tuple[float, float]:
+    """Static and sliding friction ``(mu_s, mu_k)`` under the law ``c.friction_law``, at the
+    gauge pressure ``pressure``, Pa."""
+    return friction_held_kernel(pressure_factor_kernel(pressure, c), slip_speed, surface, c)
 
 
 @kernel

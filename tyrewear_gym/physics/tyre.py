@@ -2,8 +2,10 @@
 
 The order within a step is the thesis' (docs/MODEL.md section 8, thesis Figure 6.1.1): friction
 from the current pressure, brush forces, friction work and wear, then temperature, then
-pressure. The compiled :func:`tyre_step_kernel` is what the vehicle's step inlines and returns a
-:data:`TyreStep`; :func:`step_tyre` is the same kernel over arrays of any shape.
+pressure. The compiled :func:`tyre_step_kernel` returns a :data:`TyreStep`; :func:`step_tyre` is
+the same kernel over arrays of any shape. The vehicle's substeps inline
+:func:`tyre_step_held_kernel`, the same step with the friction's pressure factor given: they
+hold it over a control step (docs/MODEL.md section 10.1).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from numpy.typing import ArrayLike
 from .._jit import kernel, kernel_inline
 from ._arrays import broadcast_inputs, require_positive, shaped
 from .brush import brush_kernel
-from .friction import friction_kernel
+from .friction import friction_held_kernel, pressure_factor_kernel
 from .params import ThermalModel, TyreParams, WearLaw
 from .pressure import gauge_pressure, gauge_pressure_kernel
 from .slip import slip_speed_kernel, theoretical_slip_velocity_kernel
@@ -50,35 +52,49 @@ TyreForces = collections.namedtuple(  # noqa: PYI024
 
 
 @kernel
-def tyre_force_kernel(vx: float, vy: float, vc: float, fz: float, pressure: float,
-                      surface: float, c) -> TyreForces:
-    """Tyre forces from the wheel's velocities: slip, friction, brush (docs/MODEL.md 1-3)."""
+def tyre_force_held_kernel(vx: float, vy: float, vc: float, fz: float, pressure_factor: float,
+                           surface: float, c) -> TyreForces:
+    """Tyre forces from the wheel's velocities, with the friction's pressure factor given
+    (:func:`~tyrewear_gym.physics.friction.pressure_factor_kernel`): slip, friction, brush
+    (docs/MODEL.md 1-3)."""
     sigma_x, sigma_y = theoretical_slip_velocity_kernel(vx, vy, vc)
     vs = slip_speed_kernel(vx, vy, vc)
-    mu_s, mu_k = friction_kernel(pressure, vs, surface, c)
+    mu_s, mu_k = friction_held_kernel(pressure_factor, vs, surface, c)
     b = brush_kernel(sigma_x, sigma_y, fz, mu_s, mu_k, c.a0, c.fz0, c.cx, c.cy)
     return TyreForces(b.fx, b.fy, mu_k, b.psi, b.fz_slide, vs)
 
 
-@kernel_inline
-def tyre_step_kernel(temperature: float, carcass_temperature: float, wear_volume: float,
-                     friction_work: float, vx: float, vy: float, vc: float, fz: float,
-                     t_air: float, surface: float, dt: float, c) -> TyreStep:
-    """Advance one tyre by ``dt`` seconds.
+@kernel
+def tyre_force_kernel(vx: float, vy: float, vc: float, fz: float, pressure: float,
+                      surface: float, c) -> TyreForces:
+    """Tyre forces from the wheel's velocities at the gauge pressure ``pressure`` (Pa): slip,
+    friction, brush (docs/MODEL.md 1-3)."""
+    return tyre_force_held_kernel(vx, vy, vc, fz, pressure_factor_kernel(pressure, c), surface,
+                                  c)
 
-    Inlined into its callers (the vehicle's substep calls it for every wheel): as a call it
-    would take its forty-odd constants as arguments each time, which cost an eighth of the
-    batched step (``benchmarks/revision_speed.py`` against the commit before it).
+
+@kernel_inline
+def tyre_step_held_kernel(temperature: float, carcass_temperature: float, wear_volume: float,
+                          friction_work: float, vx: float, vy: float, vc: float, fz: float,
+                          t_air: float, surface: float, dt: float, pressure_factor: float,
+                          c) -> TyreStep:
+    """Advance one tyre by ``dt`` seconds, with the friction's pressure factor given
+    (:func:`~tyrewear_gym.physics.friction.pressure_factor_kernel`): what the vehicle's
+    substeps run, holding the factor over a control step (docs/MODEL.md section 10.1).
+
+    Inlined into its callers: as a call it would take its forty-odd constants as arguments
+    each time, which cost an eighth of the batched step (``benchmarks/revision_speed.py``
+    against the commit before it).
 
     Args:
         temperature, carcass_temperature, wear_volume, friction_work: the state, K, K, m^3, J
             (the lumped model keeps the two temperatures equal).
         vx, vy: wheel-centre velocity in the wheel frame, m/s; vc: circumferential speed, m/s.
         fz: normal load, N. t_air: air temperature, K. surface: road friction factor.
+        pressure_factor: the factor the pressure gives the sliding friction, -.
         c: :class:`~tyrewear_gym.physics.params.TyreConsts`.
     """
-    pressure = gauge_pressure_kernel(carcass_temperature, c.p_cold, c.t_cold)
-    f = tyre_force_kernel(vx, vy, vc, fz, pressure, surface, c)
+    f = tyre_force_held_kernel(vx, vy, vc, fz, pressure_factor, surface, c)
     p_slide = f.mu_k * f.fz_slide * f.slip_speed  # thesis 5-4: |F_slide| Vs
     # The contact's whole frictional power, force times slip velocity (vc - vx, -vy); the brush
     # force lies along the slip, so this is >= 0 up to round-off.
@@ -102,6 +118,19 @@ def tyre_step_kernel(temperature: float, carcass_temperature: float, wear_volume
         wear_volume + worn, friction_work + work, f.fx, f.fy, f_roll, f.mu_k, f.psi, p_slide,
         p_friction, p_roll, f.fz_slide, f.slip_speed,
     )
+
+
+@kernel_inline
+def tyre_step_kernel(temperature: float, carcass_temperature: float, wear_volume: float,
+                     friction_work: float, vx: float, vy: float, vc: float, fz: float,
+                     t_air: float, surface: float, dt: float, c) -> TyreStep:
+    """Advance one tyre by ``dt`` seconds, its friction at the pressure the step begins with
+    (the thesis' order, docs/MODEL.md section 8): :func:`tyre_step_held_kernel` with the
+    pressure factor of the tyre's own carcass temperature. Arguments as there."""
+    pressure = gauge_pressure_kernel(carcass_temperature, c.p_cold, c.t_cold)
+    return tyre_step_held_kernel(temperature, carcass_temperature, wear_volume, friction_work,
+                                 vx, vy, vc, fz, t_air, surface, dt,
+                                 pressure_factor_kernel(pressure, c), c)
 
 
 @kernel

@@ -29,6 +29,13 @@ the step is first-order accurate, in sliding it damps more, which only shortens 
 3x3 system is solved by Cramer's rule. At rest with no torque nothing moves (no creep); a braked
 wheel that reaches zero spin stays locked while the brake can hold it (Coulomb friction).
 
+Two rates. The tyre's fast states (slip, forces, wheel spin) and its thermal states advance
+every substep. The factor by which the inflation pressure scales Savkoor's sliding friction is
+evaluated once per call, at the pressure the control step begins with, and held over its
+substeps: the pressure follows the carcass temperature, whose time constant is minutes, so over
+a 0.1 s step it moves by parts per million (docs/MODEL.md section 10.1 gives the measured
+effect). That keeps an exponential and a logarithm per tyre out of every substep.
+
 Actuators. ABS, traction control and the ``slip`` action mode are ideal wheel-slip
 controllers: after the step each wheel's spin is brought to its target slip as far as the
 actuator's torque range allows within the substep (the torque they apply follows from the spin
@@ -46,9 +53,11 @@ import numpy as np
 from .._jit import kernel, kernel_inline
 from ..physics.brush import brush_kernel
 from ..physics.constants import V_EPS, G
+from ..physics.friction import pressure_factor_kernel
 from ..physics.params import TyreConsts
+from ..physics.pressure import gauge_pressure_kernel
 from ..physics.slip import slip_angle_kernel, slip_ratio_kernel, theoretical_slip_velocity_kernel
-from ..physics.tyre import tyre_step_kernel
+from ..physics.tyre import tyre_step_held_kernel
 from .params import N_WHEELS, VehicleConsts, VehicleParams
 from .state import (
     O_ALPHA,
@@ -108,15 +117,17 @@ _MIN_POWER_SPIN = 1e-3
 #: its spin is prescribed and by how much it changes then, the brake's sign, whether the brake
 #: holds it locked, the wheel's forward speed at the substep's start, its commanded torques,
 #: the spin the commanded torques alone give, the wheel's row of d(v_wheel_x)/d(vx, vy, r) and
-#: its spin at the substep's start.
+#: its spin at the substep's start; and, for all of a control step's substeps, the factor its
+#: pressure gives its sliding friction.
 SCRATCH_ROWS: tuple[str, ...] = (
     "qw", "d", "inv_d", "gx", "gy", "gr", "fixed", "domega", "sign", "locked", "vxw", "drive",
-    "brake", "solved", "ax0", "ax1", "ax2", "omega")
+    "brake", "solved", "ax0", "ax1", "ax2", "omega", "pressure_factor")
 _ROW = {name: k for k, name in enumerate(SCRATCH_ROWS)}
 _QW, _D, _INV_D, _GX, _GY, _GR = (_ROW[n] for n in ("qw", "d", "inv_d", "gx", "gy", "gr"))
 _FIXED, _DOMEGA, _SIGN, _LOCKED = (_ROW[n] for n in ("fixed", "domega", "sign", "locked"))
 _VXW, _DRIVE, _BRAKE, _SOLVED = (_ROW[n] for n in ("vxw", "drive", "brake", "solved"))
 _AX0, _AX1, _AX2, _OMEGA = (_ROW[n] for n in ("ax0", "ax1", "ax2", "omega"))
+_PRESSURE_FACTOR = _ROW["pressure_factor"]
 _N_SCRATCH = len(SCRATCH_ROWS)
 #: Most solves of a substep's body once limiters act, and the change in a prescribed wheel
 #: spin below which they stop, rad/s.
@@ -518,6 +529,11 @@ def _advance_car(sc, wh, ob, i, mode, u0, u1, mass, t_air, surface, grade, c, tc
     inv_hyp = 1.0 / math.sqrt(1.0 + grade * grade)
     cos_grade, g_along = inv_hyp, G * grade * inv_hyp  # cos(theta), g sin(theta)
     re, inertia = c.rolling_radius, c.wheel_inertia
+    # The pressure's factor in the sliding friction is held over the substeps: the pressure
+    # follows the carcass temperature, minutes slow (docs/MODEL.md section 10.1).
+    for w in range(N_WHEELS):
+        pressure = gauge_pressure_kernel(wh[W_CARCASS_TEMPERATURE, i, w], tc.p_cold, tc.t_cold)
+        w_scr[_PRESSURE_FACTOR, w] = pressure_factor_kernel(pressure, tc)
     for k in range(n_substeps):
         last = k == n_substeps - 1
         vx, vy, r = sc[S_VX, i], sc[S_VY, i], sc[S_YAW_RATE, i]
@@ -536,9 +552,10 @@ def _advance_car(sc, wh, ob, i, mode, u0, u1, mass, t_air, surface, grade, c, tc
             omega = wh[W_OMEGA, i, w]
             vcw = re * omega
             load = max(fz[w], 0.0)
-            res = tyre_step_kernel(wh[W_TEMPERATURE, i, w], wh[W_CARCASS_TEMPERATURE, i, w],
-                                   wh[W_WEAR, i, w], wh[W_FRICTION_WORK, i, w], kin.vx, kin.vy,
-                                   vcw, load, t_air, surface, dt, tc)
+            res = tyre_step_held_kernel(
+                wh[W_TEMPERATURE, i, w], wh[W_CARCASS_TEMPERATURE, i, w], wh[W_WEAR, i, w],
+                wh[W_FRICTION_WORK, i, w], kin.vx, kin.vy, vcw, load, t_air, surface, dt,
+                w_scr[_PRESSURE_FACTOR, w], tc)
             wh[W_TEMPERATURE, i, w] = res.temperature
             wh[W_CARCASS_TEMPERATURE, i, w] = res.carcass_temperature
             wh[W_PRESSURE, i, w] = res.pressure
@@ -618,7 +635,8 @@ def step_cars(state: VehicleState, outputs: VehicleOutputs, params: VehicleParam
               surface: np.ndarray | float = 1.0, grade: np.ndarray | float = 0.0,
               duration: float = 0.1,
               n_substeps: int = DEFAULT_SUBSTEPS) -> None:
-    """Advance ``state`` by ``duration`` seconds in ``n_substeps`` equal substeps, in place.
+    """Advance ``state`` by ``duration`` seconds in ``n_substeps`` equal substeps, in place;
+    the friction's pressure factor is held over ``duration`` (a control step).
 
     Args:
         state, outputs: the cars (updated in place) and where the last substep's tyre forces,
