@@ -15,6 +15,8 @@ from tyrewear_gym.road.projection import (
     NO_HINT,
     RoutePoint,
     RouteSample,
+    _chord_distance2,
+    _nearest_chord,
     preview,
     project_batch,
     project_point,
@@ -22,7 +24,7 @@ from tyrewear_gym.road.projection import (
     sample_scalar,
     wrap_angle,
 )
-from tyrewear_gym.road.route import wrap_angle_np
+from tyrewear_gym.road.route import R_X, R_Y, wrap_angle_np
 
 ROUTES = {name: get_route(name) for name in ("straight", "oval", "city", "mountain", "country")}
 ROUTES["random"] = random_route(7, 2000.0)
@@ -197,3 +199,49 @@ def test_wrap_angle_edges():
     assert abs(wrap_angle(-1e-300)) < 1e-15
     angles = np.linspace(-20.0, 20.0, 1001)
     np.testing.assert_array_equal(wrap_angle_np(angles), [wrap_angle(a) for a in angles])
+
+
+def _plain_nearest(ra, px, py, first, count):
+    """The nearest sample of the window, every sample scanned: what the block scan must find."""
+    n_chords = ra.table.shape[1] - 1
+    best_j, best_d2 = first, np.inf
+    for k in range(count):
+        j = first + k if first + k < n_chords else first + k - n_chords
+        d2 = (ra.table[R_X, j] - px) ** 2 + (ra.table[R_Y, j] - py) ** 2
+        if d2 < best_d2:
+            best_j, best_d2 = j, d2
+    return best_j
+
+
+def _chord_ends_at(ra, chord, sample):
+    n_chords = ra.table.shape[1] - 1
+    before = sample - 1 if sample > 0 else (n_chords - 1 if ra.closed else 0)
+    return chord in (min(sample, n_chords - 1), before)
+
+
+@settings(max_examples=300, deadline=None)
+@given(name=st.sampled_from(sorted(ROUTES)), frac=st.floats(0.0, 1.0),
+       lateral=st.floats(-60.0, 60.0), start=st.floats(0.0, 1.0), width=st.floats(0.0, 1.0))
+def test_the_block_scan_finds_the_nearest_sample_of_a_plain_scan(name, frac, lateral, start,
+                                                                 width):
+    """Passing blocks over never changes the nearest sample (docs: ``_nearest_chord``): for
+    points on and far off the road, in windows of any start and length, the chord it returns
+    is one that meets the sample a scan of every sample finds, with that chord's distance."""
+    ra = ROUTES[name].arrays
+    n_chords = ra.table.shape[1] - 1
+    s = frac * ra.length
+    p = sample_scalar(ra, s)
+    px, py = p.x - math.sin(p.heading) * lateral, p.y + math.cos(p.heading) * lateral
+    first = min(int(start * n_chords), n_chords - 1)
+    limit = n_chords if ra.closed else n_chords + 1 - first
+    count = max(1, int(width * limit))
+    chord, d2 = _nearest_chord(ra, px, py, first, count)
+    assert _chord_ends_at(ra, chord, _plain_nearest(ra, px, py, first, count))
+    assert d2 == _chord_distance2(ra, chord, px, py)
+
+
+@pytest.mark.parametrize("name", sorted(ROUTES))
+def test_max_chord_is_the_longest_chord(name):
+    ra = ROUTES[name].arrays
+    assert ra.max_chord == float(np.hypot(np.diff(ra.x), np.diff(ra.y)).max())
+    assert 0.0 < ra.max_chord <= ra.ds * (1 + 1e-6)

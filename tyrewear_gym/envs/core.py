@@ -200,7 +200,8 @@ def _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, ti
 StepConsts = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples natively
     "StepConsts",
     ["mode", "action_scale_0", "action_scale_1", "dt", "n_substeps", "control_period",
-     "finish", "time_limit", "route_length", "route_ds", "route_closed", "route_half_width"],
+     "finish", "time_limit", "route_length", "route_ds", "route_closed", "route_half_width",
+     "route_max_chord"],
     module=__name__)
 
 #: Everything constant that :func:`env_step_kernel` takes, packed into one float64 array (one
@@ -209,7 +210,7 @@ StepConsts = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples n
 #: vehicle's slip targets given, so that making it does not search the tyre's force peak).
 STEP_RECORDS = PackedRecords(
     "StepRecords",
-    step=StepConsts(TORQUE_MODE, 1.0, 1.0, 0.02, 5, 0.1, 1.0, 1.0, 1.0, 1.0, False, 1.0),
+    step=StepConsts(TORQUE_MODE, 1.0, 1.0, 0.02, 5, 0.1, 1.0, 1.0, 1.0, 1.0, False, 1.0, 1.0),
     vehicle=VehicleParams(abs_slip=-0.1, tc_slip=0.1).consts(),
     tyre=TyreParams().consts(),
     reward=RewardWeights().consts(),
@@ -254,7 +255,7 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
     st, c, tc, rw = records.step, records.vehicle, records.tyre, records.reward
     dt, n_substeps, control_period = st.dt, st.n_substeps, st.control_period
     ra = RouteArrays(route_table, st.route_length, st.route_ds, st.route_closed,
-                     st.route_half_width)
+                     st.route_half_width, st.route_max_chord)
     lag = load_transfer_gain(dt, c)
     # The substeps' scratch, one per call: threads must not share it.
     w_scr = np.empty((N_SCRATCH, N_WHEELS))
@@ -457,7 +458,7 @@ class CarBatch:
             control_period=float(config.control_period), finish=float(config.finish_distance),
             time_limit=float(config.episode_time_limit), route_length=float(ra.length),
             route_ds=float(ra.ds), route_closed=bool(ra.closed),
-            route_half_width=float(ra.half_width))
+            route_half_width=float(ra.half_width), route_max_chord=float(ra.max_chord))
         # The step's constants as STEP_RECORDS packs them (writable like every buffer: a
         # read-only array is another type to numba, and a pickle would not keep the flag).
         self._consts = STEP_RECORDS.pack(step=step, vehicle=config.vehicle.consts(),

@@ -46,6 +46,12 @@ LOCAL_WINDOW: float = 25.0
 GLOBAL_SEARCH_FACTOR: float = 2.0
 #: Hint meaning "no idea where the car is": search globally.
 NO_HINT: int = -1
+#: Samples per block of the nearest-sample scan (:func:`_nearest_chord`): a block that cannot
+#: hold the nearest sample costs one distance instead of one per sample.
+SCAN_BLOCK: int = 8
+#: Margin of the test that passes a block over, m: a micrometre, far above the round-off of a
+#: distance on any route (about 1e-10 m at a thousand kilometres from the origin).
+SCAN_MARGIN: float = 1e-6
 
 _TWO_PI = 2.0 * math.pi
 
@@ -152,27 +158,75 @@ def _chord_distance2(ra, i, px, py):
 
 
 @kernel
+def _window_sample(first, k, n_chords):
+    """Sample index of entry ``k`` of a scan from sample ``first``, wrapped past the last
+    chord (only reached on loops)."""
+    j = first + k
+    if j >= n_chords:
+        j -= n_chords
+    return j
+
+
+@kernel
+def _sample_distance2(ra, j, px, py):
+    """Squared distance from the point to sample ``j``, m^2."""
+    ex = ra.table[R_X, j] - px
+    ey = ra.table[R_Y, j] - py
+    return ex * ex + ey * ey
+
+
+@kernel
+def _skip_limit2(ra, nearest2):
+    """The squared distance beyond which a block's middle sample shows that no sample of the
+    block is nearer than ``nearest2`` (m^2): every sample of a block lies within
+    ``SCAN_BLOCK // 2`` chords of its middle one, so within ``SCAN_BLOCK // 2 * max_chord`` of
+    it (triangle inequality), and the margin keeps the test clear of round-off."""
+    limit = (SCAN_BLOCK // 2) * ra.max_chord + SCAN_MARGIN + math.sqrt(nearest2)
+    return limit * limit
+
+
+@kernel
 def _nearest_chord(ra, px, py, first, count):
     """Nearest chord to the point among those touching ``count`` samples from ``first`` on.
 
-    Scans samples (a squared distance each, no division), then compares the two chords that
-    meet at the nearest one: within the road, where the centreline is locally a gentle curve,
+    Finds the nearest sample (the first of the nearest, in scan order), then compares the two
+    chords that meet at it: within the road, where the centreline is locally a gentle curve,
     the nearest chord always ends at the nearest sample. Indices wrap past the last chord
     (only reached on loops). Returns the chord index and its squared distance, m^2.
+
+    The scan goes block by block (:data:`SCAN_BLOCK` samples). A block whose middle sample is
+    so far away that none of its samples can be nearer than the nearest known (the window's
+    middle sample, where a local search's hint is, or the nearest scanned) is passed over
+    after that one distance; the others are scanned sample by sample, in order. A sample
+    passed over is farther than one that is scanned, so the nearest sample, and the first of
+    them on a tie, is what a scan of every sample finds, bit for bit.
     """
     n_chords = ra.table.shape[1] - 1
     best_j = first
     best_d2 = np.inf
-    for k in range(count):
-        j = first + k
-        if j >= n_chords:
-            j -= n_chords
-        ex = ra.table[R_X, j] - px
-        ey = ra.table[R_Y, j] - py
-        d2 = ex * ex + ey * ey
-        if d2 < best_d2:
-            best_d2 = d2
-            best_j = j
+    nearest2 = _sample_distance2(ra, _window_sample(first, count // 2, n_chords), px, py)
+    limit2 = _skip_limit2(ra, nearest2)
+    k = 0
+    while k < count:
+        end = min(k + SCAN_BLOCK, count)
+        # A block's samples are neighbours along the road unless an open route's scan wraps
+        # in it; such a block, and the last, short one, are always scanned.
+        whole = end - k == SCAN_BLOCK and (ra.closed or first + end <= n_chords)
+        if whole:
+            mid = _window_sample(first, k + SCAN_BLOCK // 2, n_chords)
+            if _sample_distance2(ra, mid, px, py) > limit2:
+                k = end
+                continue
+        for kk in range(k, end):
+            j = _window_sample(first, kk, n_chords)
+            d2 = _sample_distance2(ra, j, px, py)
+            if d2 < best_d2:
+                best_d2 = d2
+                best_j = j
+        if best_d2 < nearest2:
+            nearest2 = best_d2
+            limit2 = _skip_limit2(ra, nearest2)
+        k = end
     after = best_j if best_j < n_chords else n_chords - 1
     before = best_j - 1 if best_j > 0 else (n_chords - 1 if ra.closed else 0)
     d_after = _chord_distance2(ra, after, px, py)

@@ -98,6 +98,10 @@ class RouteArrays(NamedTuple):
     ds: float  #: sample spacing, m
     closed: bool  #: whether ``s`` wraps modulo ``length``
     half_width: float  #: half width of the drivable surface, m
+    #: longest straight line between neighbouring samples, m (at most ``ds``, the arc between
+    #: them, up to round-off and a loop's closing correction): it bounds how far apart samples
+    #: ``k`` indices apart can be, which lets the projection skip far blocks of samples.
+    max_chord: float
 
     s = _row(R_S, "Arc length of the samples, m.")
     x = _row(R_X, "Centreline x, m.")
@@ -270,7 +274,9 @@ class Route:
             self._close(s, x, y, heading, length, (px, py, ph))
             self._close_elevation(s, z, grade, length)
         table.flags.writeable = False
-        arrays = RouteArrays(table, length, length / n_intervals, self.closed, self.half_width)
+        max_chord = float(np.hypot(np.diff(x), np.diff(y)).max())
+        arrays = RouteArrays(table, length, length / n_intervals, self.closed, self.half_width,
+                             max_chord)
         return tuple(float(b) for b in bounds[:-1]), arrays
 
     def _close_elevation(
