@@ -418,6 +418,36 @@ def tyre_life_kernel(lo, hi, scalars, wheels, cars, tyre_rows, consts, km, now_k
     return -1
 
 
+#: Where every car starts: the route's ``pose`` at ``s = 0`` (x, y in m, heading in rad), and its
+#: ``friction`` factor and ``grade`` there.
+RouteStart = collections.namedtuple(  # noqa: PYI024
+    "RouteStart", ["pose", "friction", "grade"], module=__name__)
+
+#: Where a reset's random draws go, for one configuration: ``count`` doubles from each car's
+#: generator, in order the air temperature, then each randomised quantity that is on (its
+#: column, 0 when off: ``payload``, ``tyre_temperature``, ``road_friction``,
+#: ``initial_speed``), then, with standing starts, the draw that decides one; ``low`` and
+#: ``span`` scale the ranges' draws (``low + span * u``, as ``Generator.uniform`` does).
+ResetDraws = collections.namedtuple(  # noqa: PYI024
+    "ResetDraws", ["count", "low", "span", "payload", "tyre_temperature", "road_friction",
+                   "initial_speed"], module=__name__)
+
+
+def _reset_draws(cfg: EnvConfig) -> ResetDraws:
+    """The :data:`ResetDraws` of ``cfg``'s randomisation."""
+    rnd = cfg.randomisation
+    ranges = [cfg.air_temperature]
+    columns = []
+    for r in (rnd.payload, rnd.initial_tyre_temperature, rnd.road_friction, rnd.initial_speed):
+        columns.append(len(ranges) if r else 0)
+        if r:
+            ranges.append(r)
+    count = len(ranges) + (1 if rnd.initial_speed and rnd.standing_starts else 0)
+    low = np.array([float(r[0]) for r in ranges])
+    span = np.array([float(r[1]) - float(r[0]) for r in ranges])
+    return ResetDraws(count, low, span, *columns)
+
+
 class CarBatch:
     """``n`` cars on one route; every per-car quantity is an array with a leading car axis.
 
@@ -466,6 +496,9 @@ class CarBatch:
                                          reward=config.reward.consts(),
                                          rules=config.rules())
         self.threads = batch_threads(n, config.threads)
+        self._draws = _reset_draws(config)
+        route = config.route
+        self._start = RouteStart(route.pose_at(0.0), route.friction_at(0.0), route.grade_at(0.0))
         self.time_limit = config.episode_time_limit
         self._make_views()
         self.cars.mass[:] = config.vehicle.mass
@@ -524,29 +557,32 @@ class CarBatch:
         generator ``rngs[i]`` (so car ``i`` of a batch matches a single env seeded alike)."""
         cfg, rnd, cars = self.config, self.config.randomisation, self.cars
         vp = cfg.vehicle
-        x0, y0, h0 = cfg.route.pose_at(0.0)
+        x0, y0, h0 = self._start.pose
         idx = np.asarray(index, dtype=np.int64)
         scalars, wheels = self.state.buffers
         count = len(idx)
-        t_air, payload = np.empty(count), np.zeros(count)
-        t_tyre, friction = np.full(count, vp.tyre.t_cold), np.ones(count)
-        speed = np.full(count, float(cfg.initial_speed))
+        draws = self._draws
+        # Every car draws its quantities in a fixed order, randomised or not, from its own
+        # generator, all in one call: Generator.uniform(low, high) is low + (high - low) times
+        # the stream's next double, so this is the same draw, bit for bit, as one call per
+        # quantity, at a third of the cost a car.
+        u = np.empty((count, draws.count))
         for k, i in enumerate(idx):
-            rng = rngs[i]
-            # Every quantity is drawn in a fixed order, randomised or not, so that turning
-            # one on does not shift the others' draws.
-            t_air[k] = rng.uniform(*cfg.air_temperature)
-            if rnd.payload:
-                payload[k] = rng.uniform(*rnd.payload)
-            if rnd.initial_tyre_temperature:
-                t_tyre[k] = rng.uniform(*rnd.initial_tyre_temperature)
-            if rnd.road_friction:
-                friction[k] = rng.uniform(*rnd.road_friction)
-            # Drawn last: older seeds keep every other draw.
-            if rnd.initial_speed:
-                rolling = rng.uniform(*rnd.initial_speed)
-                if not (rnd.standing_starts and rng.uniform() < rnd.standing_starts):
-                    speed[k] = rolling
+            u[k] = rngs[i].random(draws.count)
+        values = draws.low + draws.span * u[:, :len(draws.low)]
+        t_air = values[:, 0]
+        payload = values[:, draws.payload] if draws.payload else np.zeros(count)
+        t_tyre = (values[:, draws.tyre_temperature] if draws.tyre_temperature
+                  else np.full(count, vp.tyre.t_cold))
+        friction = values[:, draws.road_friction] if draws.road_friction else np.ones(count)
+        speed = np.full(count, float(cfg.initial_speed))
+        if draws.initial_speed:
+            rolling = values[:, draws.initial_speed]
+            if rnd.standing_starts:
+                standing = u[:, -1] < rnd.standing_starts
+                speed = np.where(standing, speed, rolling)
+            else:
+                speed = rolling.copy()
         if count:
             # One fresh state for all of them (a state per car cost most of a reset).
             fresh_s, fresh_w = initial_state(count, vp, speed=speed, x=x0, y=y0, yaw=h0,
@@ -565,8 +601,8 @@ class CarBatch:
         self._flags[:, idx] = False
         self.outputs.buffer[:, idx] = 0.0
         self.outputs.fz[idx] = vp.static_wheel_loads * (cars.mass[idx] / vp.mass)[:, None]
-        cars.surface[idx] = cars.road_factor[idx] * cfg.route.friction_at(0.0)
-        cars.grade[idx] = cfg.route.grade_at(0.0)
+        cars.surface[idx] = cars.road_factor[idx] * self._start.friction
+        cars.grade[idx] = self._start.grade
         observe_kernel(scalars, wheels, self.outputs.buffer, self._cars, self._tyre_rows,
                        tuple(self._route), idx, cfg.finish_distance, self.time_limit,
                        self.obs)
