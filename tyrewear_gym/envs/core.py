@@ -582,7 +582,7 @@ class CarBatch:
                 standing = u[:, -1] < rnd.standing_starts
                 speed = np.where(standing, speed, rolling)
             else:
-                speed = rolling.copy()
+                speed = rolling
         if count:
             # One fresh state for all of them (a state per car cost most of a reset).
             fresh_s, fresh_w = initial_state(count, vp, speed=speed, x=x0, y=y0, yaw=h0,

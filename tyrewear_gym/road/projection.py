@@ -160,7 +160,9 @@ def _chord_distance2(ra, i, px, py):
 @kernel
 def _window_sample(first, k, n_chords):
     """Sample index of entry ``k`` of a scan from sample ``first``, wrapped past the last
-    chord (only reached on loops)."""
+    chord: on a loop, where the last sample is the first; on an open route only the window's
+    last entry can wrap, to sample 0 in place of the route's last sample, whose chord the scan
+    finds through the sample before it."""
     j = first + k
     if j >= n_chords:
         j -= n_chords
