@@ -211,6 +211,40 @@ def test_resetting_cars_together_is_resetting_them_one_by_one():
     assert len({float(t) for t in together.t_air[[1, 2, 4]]}) == 3  # each drew its own
 
 
+@pytest.mark.parametrize("randomisation", [
+    Randomisation(),
+    Randomisation(payload=(0.0, 300.0)),
+    Randomisation(initial_speed=(5.0, 25.0)),
+    Randomisation(payload=(0.0, 300.0), initial_tyre_temperature=(280.0, 300.0),
+                  road_friction=(0.7, 1.0), initial_speed=(5.0, 25.0), standing_starts=0.3),
+])
+def test_a_reset_draws_each_quantity_as_its_own_uniform_draw(randomisation):
+    """A reset takes each car's draws in one call of its generator; they are, bit for bit, the
+    draws of one ``Generator.uniform`` call per quantity in the documented order (air, payload,
+    tyre temperature, road friction, initial speed, then the standing start's), so that seeds
+    keep their episodes."""
+    cfg = make_config("country", air_temperature=(270.0, 310.0), randomisation=randomisation)
+    batch = core.CarBatch(6, cfg)
+    batch.reset(np.arange(6), [np.random.default_rng(10 + i) for i in range(6)])
+    rnd = randomisation
+    for i in range(6):
+        rng = np.random.default_rng(10 + i)
+        assert batch.t_air[i] == rng.uniform(270.0, 310.0)
+        payload = rng.uniform(*rnd.payload) if rnd.payload else 0.0
+        assert batch.mass[i] == cfg.vehicle.mass + payload
+        tyre = (rng.uniform(*rnd.initial_tyre_temperature) if rnd.initial_tyre_temperature
+                else cfg.vehicle.tyre.t_cold)
+        assert np.all(batch.state.temperature[i] == tyre)
+        friction = rng.uniform(*rnd.road_friction) if rnd.road_friction else 1.0
+        assert batch.road_factor[i] == friction
+        speed = cfg.initial_speed
+        if rnd.initial_speed:
+            rolling = rng.uniform(*rnd.initial_speed)
+            if not (rnd.standing_starts and rng.uniform() < rnd.standing_starts):
+                speed = rolling
+        assert batch.state.vx[i] == speed
+
+
 def test_tyre_life_is_inf_after_a_reset_and_finite_once_worn():
     batch = core.CarBatch(2, make_config("country"))
     batch.reset(np.arange(2), [np.random.default_rng(i) for i in range(2)])
