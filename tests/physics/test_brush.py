@@ -176,3 +176,35 @@ def test_brush_kernel_result_is_named_as_brush_forces():
     for name in BrushResult._fields:
         assert getattr(r, name) == float(getattr(f, name)), name
     assert r.fx == r.fx_adh + r.fx_slide and 0.0 < r.psi < 1.0 and 0.0 < r.fz_slide < 4000.0
+
+
+def _brush_with_branches(sx, sy, fz, mu_s, mu_k):
+    """The brush model as the thesis' cases read (thesis 6-24), one branch per case: the
+    reference that brush_kernel's selects must give bit for bit."""
+    if fz <= 0.0:
+        return (0.0,) * 8
+    two_a_sq = 2.0 * P.a0 * P.a0 * (fz / P.fz0)
+    tx, ty = two_a_sq * P.cx * sx, two_a_sq * P.cy * sy
+    kx, ky = P.cx * sx, P.cy * sy
+    psi = math.sqrt(kx * kx + ky * ky) * (2.0 * P.a0 * P.a0 / (3.0 * mu_s * P.fz0))
+    if psi < 1.0:
+        adhesion = (1.0 - psi) * (1.0 - psi)
+        fx_adh, fy_adh = tx * adhesion, ty * adhesion
+        fz_slide = fz * psi * psi * (3.0 - 2.0 * psi)
+    else:
+        fx_adh, fy_adh, fz_slide = 0.0, 0.0, fz
+    magnitude = math.sqrt(sx * sx + sy * sy)
+    scale = mu_k * fz_slide / magnitude if magnitude > 0.0 else 0.0
+    return (fx_adh + sx * scale, fy_adh + sy * scale, fx_adh, fy_adh, sx * scale, sy * scale,
+            fz_slide, psi)
+
+
+@settings(max_examples=300, deadline=None)
+@given(sx=st.one_of(slips, st.just(0.0)), sy=st.one_of(slips, st.just(0.0)),
+       fz=st.one_of(loads, st.floats(-5000.0, 0.0)), mu_s=mus, mu_k=mus)
+def test_the_kernels_selects_are_the_cases_branches_bit_for_bit(sx, sy, fz, mu_s, mu_k):
+    """brush_kernel computes every case and picks among them (so that a car's wheel loop runs
+    in SIMD lanes): the same bits as a branch per case, in adhesion, full sliding, without
+    slip and off the ground."""
+    got = tuple(brush_kernel(sx, sy, fz, mu_s, mu_k, P.a0, P.fz0, P.cx, P.cy))
+    assert got == _brush_with_branches(sx, sy, fz, mu_s, mu_k)

@@ -11,6 +11,7 @@ from tyrewear_gym.physics import FrictionLaw, TyreParams, friction_coefficients,
 from tyrewear_gym.physics.friction import (
     SAVKOOR_MIN_PRESSURE_RATIO,
     friction_held_kernel,
+    friction_law_kernel,
     friction_kernel,
     pressure_factor_kernel,
 )
@@ -115,3 +116,5 @@ def test_the_pressure_factor_is_savkoors_power_and_the_held_law_uses_it(p, v, su
     assert friction_held_kernel(factor, v, surface, c) == friction_kernel(p, v, surface, c)
     mu_s, mu_k = friction_coefficients(p, v, surface, params=P.replace(friction_law=law))
     assert friction_held_kernel(factor, v, surface, c) == (mu_s, mu_k)
+    # The law given apart (the vehicle's wheel loop passes it as a constant) is c's law.
+    assert friction_law_kernel(int(law), factor, v, surface, c) == (mu_s, mu_k)

@@ -15,7 +15,16 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st_
 
-from tyrewear_gym.physics import FrictionLaw, G, brush_forces, gauge_pressure, savkoor_mu
+from tyrewear_gym.physics import (
+    FrictionLaw,
+    G,
+    ThermalModel,
+    WearLaw,
+    brush_forces,
+    gauge_pressure,
+    savkoor_mu,
+)
+from tyrewear_gym.physics.tyre import tyre_step_kernel
 from tyrewear_gym.vehicle import (
     DEFAULT_SUBSTEPS,
     SLIP_MODE,
@@ -26,6 +35,7 @@ from tyrewear_gym.vehicle import (
     initial_state,
     step_cars,
 )
+from tyrewear_gym.vehicle import dynamics
 from tyrewear_gym.vehicle.params import PEAK_SLIP_REFERENCE_SPEED
 
 P = VehicleParams()
@@ -472,3 +482,43 @@ def test_a_control_step_holds_only_the_friction_pressure_factor():
     np.testing.assert_allclose(held.temperature - P.tyre.t_cold,
                                split.temperature - P.tyre.t_cold, rtol=1e-5)
     np.testing.assert_allclose(held.x, split.x, rtol=1e-6)
+
+
+@pytest.mark.parametrize("friction_law", list(FrictionLaw))
+@pytest.mark.parametrize("thermal_model", list(ThermalModel))
+@pytest.mark.parametrize("wear_law", list(WearLaw))
+def test_a_substep_runs_each_tyre_through_the_tyres_own_step(friction_law, thermal_model,
+                                                              wear_law):
+    """The substep runs the four tyres' forces, then their heat and wear, as loops of their own
+    with the tyre model's choices taken outside them: one substep leaves each tyre, and gives
+    its forces, as the tyre's own step would, bit for bit, under every choice of the three."""
+    tyre = P.tyre.replace(friction_law=friction_law, thermal_model=thermal_model,
+                          wear_law=wear_law)
+    p = P.replace(tyre=tyre)
+    vx, vy, r, dt, t_air, surface = 20.0, 0.8, 0.15, 0.02, 290.0, 0.9
+    st = initial_state(1, p, speed=vx, tyre_temperature=np.array([[300.0, 310.0, 320.0, 330.0]]))
+    st.vy[:], st.yaw_rate[:] = vy, r
+    # Braking, driving, locked and spinning wheels: slips of either sign, and full sliding.
+    st.omega[0] = vx / p.rolling_radius * np.array([0.9, 1.02, 0.0, 1.1])
+    if thermal_model == ThermalModel.TWO_NODE:
+        st.carcass_temperature[0] = [305.0, 300.0, 315.0, 335.0]
+    st.wear[0], st.friction_work[0] = [1e-7, 2e-7, 0.0, 3e-7], [10.0, 20.0, 0.0, 30.0]
+    before = st.copy()
+    out = VehicleOutputs.empty(1)
+    step_cars(st, out, p, 0.0, 0.0, t_air=t_air, surface=surface, duration=dt, n_substeps=1)
+
+    c, tc = p.consts(), tyre.consts()
+    loads = dynamics.wheel_loads_kernel(p.mass, 0.0, 0.0, 1.0, c)  # level road, no transfer
+    for w in range(4):
+        kin = dynamics._wheel_kinematics(w, vx, vy, r, 1.0, 0.0, c)  # no steering
+        want = tyre_step_kernel(
+            before.temperature[0, w], before.carcass_temperature[0, w], before.wear[0, w],
+            before.friction_work[0, w], kin.vx, kin.vy, p.rolling_radius * before.omega[0, w],
+            max(loads[w], 0.0), t_air, surface, dt, tc)
+        got = (st.temperature[0, w], st.carcass_temperature[0, w], st.pressure[0, w],
+               st.wear[0, w], st.friction_work[0, w], out.fx[0, w], out.fy[0, w],
+               out.p_friction[0, w])
+        assert got == (want.temperature, want.carcass_temperature, want.pressure,
+                       want.wear_volume, want.friction_work, want.fx, want.fy,
+                       want.p_friction), f"wheel {w}"
+    assert out.fx[0, 0] < 0.0 < out.fx[0, 1] and out.fx[0, 2] < 0.0  # braking, driving, locked

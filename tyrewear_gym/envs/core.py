@@ -18,7 +18,7 @@ from .._jit import kernel, kernel_inline, kernel_nogil
 from .._packed import PackedRecords
 from ..physics.constants import M_PER_KM, MM3_PER_M3
 from ..physics.params import TyreParams
-from ..physics.wear import projected_life_kernel, tread_depth_kernel
+from ..physics.wear import tread_depth_kernel, volume_to_limit_kernel
 from ..road.projection import project_point, sample_profile, wrap_angle
 from ..road.route import RouteArrays
 from ..vehicle import SLIP_MODE, TORQUE_MODE, VehicleOutputs, VehicleParams, initial_state
@@ -379,11 +379,12 @@ def _step_distance(vx, control_period):
     return max(abs(vx), WEAR_RATE_MIN_SPEED) * control_period
 
 
-@kernel
-def _life_km(wear, rate, tc):
-    """Projected distance to the tread limit, km, at ``rate`` m^3 per m (inf if not wearing)."""
+@kernel_inline
+def _life_km(volume_left, rate):
+    """Projected distance to the tread limit, km, of ``volume_left`` m^3 above it at ``rate``
+    m^3 per m (inf if not wearing)."""
     if rate > 0.0:
-        return projected_life_kernel(tread_depth_kernel(wear, tc), rate, tc) / M_PER_KM
+        return volume_left / rate / M_PER_KM
     return np.inf
 
 
@@ -401,8 +402,17 @@ def wheel_life(i, w, scalars, wheels, cars, tyre_rows, tc, control_period):
     wear = wheels[vs.W_WEAR, i, w]
     dq = wear - tyre_rows[_R_WEAR_BEFORE, i, w]
     step_distance = _step_distance(scalars[vs.S_VX, i], control_period)
-    return TyreLife(_life_km(wear, wear / cars[C_ODOMETER, i], tc),
-                    _life_km(wear, dq / step_distance, tc))
+    # Both lives are of the same tread left; only the rates differ.
+    volume_left = volume_to_limit_kernel(tread_depth_kernel(wear, tc), tc)
+    return TyreLife(_life_km(volume_left, wear / cars[C_ODOMETER, i]),
+                    _life_km(volume_left, dq / step_distance))
+
+
+#: Fewest cars whose tyre life (:meth:`CarBatch.tyre_life`) is derived on the batch's threads
+#: rather than on the calling one: it costs a few tens of nanoseconds a car, so below this the
+#: threads' hand-over costs more than the second core saves (``python
+#: benchmarks/thread_scaling.py`` prints its scaling at 4096 and 16384 cars).
+LIFE_PARALLEL_MIN_CARS: int = 8192
 
 
 @kernel_nogil
@@ -524,7 +534,8 @@ class CarBatch:
         episode's wear per km so far, ``now_km`` at the last step's (:data:`TyreLife`)."""
         km, now_km = np.empty((self.n, N_WHEELS)), np.empty((self.n, N_WHEELS))
         b = self.buffers
-        run_parts(tyre_life_kernel, self.n, self.threads,
+        threads = self.threads if self.n >= LIFE_PARALLEL_MIN_CARS else 1
+        run_parts(tyre_life_kernel, self.n, threads,
                   (b.scalars, b.wheels, b.cars, b.tyre_rows, b.consts, km, now_km))
         return TyreLife(km, now_km)
 

@@ -42,9 +42,12 @@ BrushResult = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples 
 @kernel
 def brush_kernel(sigma_x: float, sigma_y: float, fz: float, mu_s: float, mu_k: float,
                  a0: float, fz0: float, cx: float, cy: float) -> BrushResult:
-    """Brush-model forces for one tyre (see :data:`BrushResult`)."""
-    if fz <= 0.0:
-        return BrushResult(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    """Brush-model forces for one tyre (see :data:`BrushResult`); all zero for ``fz <= 0``.
+
+    Every quantity is computed and the cases pick among them (selects, not branches): a loop
+    over a car's four wheels then runs in SIMD lanes (docs/PERFORMANCE.md), and each value is
+    the one a branch would give, bit for bit.
+    """
     # Slip stiffnesses C = 2 c a^2 with a^2 = a0^2 Fz / Fz0 (the contact half-length's law).
     two_a_sq = 2.0 * a0 * a0 * (fz / fz0)
     tx = two_a_sq * cx * sigma_x
@@ -53,19 +56,19 @@ def brush_kernel(sigma_x: float, sigma_y: float, fz: float, mu_s: float, mu_k: f
     # exactly load independent and tx^2 cannot underflow to psi = 0 at a vanishing load.
     kx, ky = cx * sigma_x, cy * sigma_y
     psi = math.sqrt(kx * kx + ky * ky) * (2.0 * a0 * a0 / (3.0 * mu_s * fz0))
-    if psi < 1.0:
-        adhesion = (1.0 - psi) * (1.0 - psi)
-        fx_adh, fy_adh = tx * adhesion, ty * adhesion
-        fz_slide = fz * psi * psi * (3.0 - 2.0 * psi)
-    else:
-        fx_adh, fy_adh = 0.0, 0.0
-        fz_slide = fz
+    stick = psi < 1.0
+    adhesion = (1.0 - psi) * (1.0 - psi)
+    fx_adh = tx * adhesion if stick else 0.0
+    fy_adh = ty * adhesion if stick else 0.0
+    fz_slide = fz * psi * psi * (3.0 - 2.0 * psi) if stick else fz
     # Along the slip velocity, beta = atan2(sigma_y, sigma_x) (thesis 6-24), written as the
     # unit vector sigma / |sigma|; with no slip there is no sliding region (fz_slide = 0).
     magnitude = math.sqrt(sigma_x * sigma_x + sigma_y * sigma_y)
     scale = mu_k * fz_slide / magnitude if magnitude > 0.0 else 0.0
     fx_slide = sigma_x * scale
     fy_slide = sigma_y * scale
+    if fz <= 0.0:
+        return BrushResult(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     return BrushResult(fx_adh + fx_slide, fy_adh + fy_slide, fx_adh, fy_adh, fx_slide, fy_slide,
                        fz_slide, psi)
 

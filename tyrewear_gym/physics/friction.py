@@ -74,12 +74,12 @@ def pressure_factor_kernel(pressure: float, c) -> float:
 
 
 @kernel
-def friction_held_kernel(pressure_factor: float, slip_speed: float, surface: float,
-                         c) -> tuple[float, float]:
-    """Static and sliding friction ``(mu_s, mu_k)`` under the law ``c.friction_law``, with the
-    pressure's factor given (:func:`pressure_factor_kernel`): the vehicle's step holds it over
-    a control step (docs/MODEL.md section 10.1)."""
-    law = int(c.friction_law)
+def friction_law_kernel(law: int, pressure_factor: float, slip_speed: float, surface: float,
+                        c) -> tuple[float, float]:
+    """Static and sliding friction ``(mu_s, mu_k)`` under the law ``law``
+    (:class:`~tyrewear_gym.physics.params.FrictionLaw`'s value), with the pressure's factor
+    given: a caller that passes the law as a constant compiles a loop free of its branch (the
+    vehicle's wheel loop; docs/PERFORMANCE.md)."""
     if law == _SAVKOOR:
         mu_k = savkoor_speed_law_kernel(pressure_factor, slip_speed, c.mu0, c.a_mu)
     elif law == _COULOMB:
@@ -87,6 +87,15 @@ def friction_held_kernel(pressure_factor: float, slip_speed: float, surface: flo
     else:
         mu_k = stribeck_kernel(slip_speed, c.mu0, c.stribeck_mu_c, c.stribeck_speed)
     return surface * c.mu0, surface * mu_k
+
+
+@kernel
+def friction_held_kernel(pressure_factor: float, slip_speed: float, surface: float,
+                         c) -> tuple[float, float]:
+    """Static and sliding friction ``(mu_s, mu_k)`` under the law ``c.friction_law``, with the
+    pressure's factor given (:func:`pressure_factor_kernel`): the vehicle's step holds it over
+    a control step (docs/MODEL.md section 10.1)."""
+    return friction_law_kernel(int(c.friction_law), pressure_factor, slip_speed, surface, c)
 
 
 @kernel

@@ -3,9 +3,11 @@
 The order within a step is the thesis' (docs/MODEL.md section 8, thesis Figure 6.1.1): friction
 from the current pressure, brush forces, friction work and wear, then temperature, then
 pressure. The compiled :func:`tyre_step_kernel` returns a :data:`TyreStep`; :func:`step_tyre` is
-the same kernel over arrays of any shape. The vehicle's substeps inline
-:func:`tyre_step_held_kernel`, the same step with the friction's pressure factor given: they
-hold it over a control step (docs/MODEL.md section 10.1).
+the same kernel over arrays of any shape. :func:`tyre_step_held_kernel` is the same step with
+the friction's pressure factor given, which the vehicle holds over a control step
+(docs/MODEL.md section 10.1). It is two stages, the forces (:func:`tyre_force_held_kernel`) and
+what follows from them (:func:`tyre_step_from_forces`); the vehicle's substeps run each stage
+as a loop of its own over a car's four wheels.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from numpy.typing import ArrayLike
 from .._jit import kernel, kernel_inline
 from ._arrays import broadcast_inputs, require_positive, shaped
 from .brush import brush_kernel
-from .friction import friction_held_kernel, pressure_factor_kernel
+from .friction import friction_law_kernel, pressure_factor_kernel
 from .params import ThermalModel, TyreParams, WearLaw
 from .pressure import gauge_pressure, gauge_pressure_kernel
 from .slip import slip_speed_kernel, theoretical_slip_velocity_kernel
@@ -52,16 +54,26 @@ TyreForces = collections.namedtuple(  # noqa: PYI024
 
 
 @kernel
+def tyre_force_law_kernel(law: int, vx: float, vy: float, vc: float, fz: float,
+                          pressure_factor: float, surface: float, c) -> TyreForces:
+    """:func:`tyre_force_held_kernel` under the friction law ``law``
+    (:func:`~tyrewear_gym.physics.friction.friction_law_kernel`), for a caller that passes it
+    as a constant."""
+    sigma_x, sigma_y = theoretical_slip_velocity_kernel(vx, vy, vc)
+    vs = slip_speed_kernel(vx, vy, vc)
+    mu_s, mu_k = friction_law_kernel(law, pressure_factor, vs, surface, c)
+    b = brush_kernel(sigma_x, sigma_y, fz, mu_s, mu_k, c.a0, c.fz0, c.cx, c.cy)
+    return TyreForces(b.fx, b.fy, mu_k, b.psi, b.fz_slide, vs)
+
+
+@kernel
 def tyre_force_held_kernel(vx: float, vy: float, vc: float, fz: float, pressure_factor: float,
                            surface: float, c) -> TyreForces:
     """Tyre forces from the wheel's velocities, with the friction's pressure factor given
     (:func:`~tyrewear_gym.physics.friction.pressure_factor_kernel`): slip, friction, brush
     (docs/MODEL.md 1-3)."""
-    sigma_x, sigma_y = theoretical_slip_velocity_kernel(vx, vy, vc)
-    vs = slip_speed_kernel(vx, vy, vc)
-    mu_s, mu_k = friction_held_kernel(pressure_factor, vs, surface, c)
-    b = brush_kernel(sigma_x, sigma_y, fz, mu_s, mu_k, c.a0, c.fz0, c.cx, c.cy)
-    return TyreForces(b.fx, b.fy, mu_k, b.psi, b.fz_slide, vs)
+    return tyre_force_law_kernel(int(c.friction_law), vx, vy, vc, fz, pressure_factor,
+                                 surface, c)
 
 
 @kernel
@@ -95,19 +107,35 @@ def tyre_step_held_kernel(temperature: float, carcass_temperature: float, wear_v
         c: :class:`~tyrewear_gym.physics.params.TyreConsts`.
     """
     f = tyre_force_held_kernel(vx, vy, vc, fz, pressure_factor, surface, c)
+    return tyre_step_from_forces(c.thermal_model, c.wear_law, temperature, carcass_temperature,
+                                 wear_volume, friction_work, vx, vy, vc, fz, t_air, dt, f, c)
+
+
+@kernel_inline
+def tyre_step_from_forces(thermal_model: float, wear_law: float, temperature: float,
+                          carcass_temperature: float, wear_volume: float, friction_work: float,
+                          vx: float, vy: float, vc: float, fz: float, t_air: float, dt: float,
+                          f: TyreForces, c) -> TyreStep:
+    """The rest of a tyre's step once its forces ``f`` (:data:`TyreForces`) are known: the
+    friction's work and wear, then the temperatures, then the pressure (docs/MODEL.md section
+    8). ``thermal_model`` and ``wear_law`` are ``c``'s choices
+    (:class:`~tyrewear_gym.physics.params.ThermalModel`,
+    :class:`~tyrewear_gym.physics.params.WearLaw`), given apart for
+    a caller that passes them as constants; the other arguments as
+    :func:`tyre_step_held_kernel`'s."""
     p_slide = f.mu_k * f.fz_slide * f.slip_speed  # thesis 5-4: |F_slide| Vs
     # The contact's whole frictional power, force times slip velocity (vc - vx, -vy); the brush
     # force lies along the slip, so this is >= 0 up to round-off.
     p_friction = max(f.fx * (vc - vx) - f.fy * vy, 0.0)
     f_roll = rolling_resistance_kernel(vx, fz, c.rr_coeff, c.rr_speed_ref)
     p_roll = f_roll * abs(vx)  # thesis 5-3
-    if c.thermal_model == _LUMPED:
+    if thermal_model == _LUMPED:
         new_temperature = temperature_kernel(temperature, p_roll + p_slide, t_air, vx, dt, c)
         new_carcass = new_temperature
     else:
         new_temperature, new_carcass = two_node_kernel(temperature, carcass_temperature,
                                                        p_friction, p_roll, t_air, vx, dt, c)
-    if c.wear_law == _ARCHARD:
+    if wear_law == _ARCHARD:
         work = p_slide * dt
         worn = archard_kernel(work, c.archard_k, c.hardness)
     else:

@@ -42,18 +42,23 @@ def tread_depth_kernel(wear_volume: float, c) -> float:
 
 
 @kernel
-def projected_life_kernel(tread_depth_m: float, wear_rate: float, c) -> float:
-    """Distance left until ``tread_min``, m, at ``wear_rate`` m^3/m (> 0).
-
-    The volume left above the limit is the annulus ``a_c pi W (R^2 - R_worn^2)`` between the
-    current and the worn radius (the inverse of :func:`tread_depth_kernel`), so a new tyre at
-    Dunlop's rate lasts exactly ``reference_life``.
-    """
+def volume_to_limit_kernel(tread_depth_m: float, c) -> float:
+    """Tread volume left above ``tread_min``, m^3, at a tread depth of ``tread_depth_m``: the
+    annulus ``a_c pi W (R^2 - R_worn^2)`` between the current and the worn radius (the inverse
+    of :func:`tread_depth_kernel`); 0 at or below the limit."""
     radius = c.r_new - (c.tread_new - tread_depth_m)
     r_worn = c.r_new - (c.tread_new - c.tread_min)
     if radius <= r_worn:
         return 0.0
-    return c.land_ratio * math.pi * c.width * (radius * radius - r_worn * r_worn) / wear_rate
+    return c.land_ratio * math.pi * c.width * (radius * radius - r_worn * r_worn)
+
+
+@kernel
+def projected_life_kernel(tread_depth_m: float, wear_rate: float, c) -> float:
+    """Distance left until ``tread_min``, m, at ``wear_rate`` m^3/m (> 0): the volume left
+    above the limit (:func:`volume_to_limit_kernel`) over the rate, so a new tyre at Dunlop's
+    rate lasts exactly ``reference_life``."""
+    return volume_to_limit_kernel(tread_depth_m, c) / wear_rate
 
 
 @kernel

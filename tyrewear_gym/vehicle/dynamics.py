@@ -54,10 +54,10 @@ from .._jit import kernel, kernel_inline
 from ..physics.brush import brush_kernel
 from ..physics.constants import V_EPS, G
 from ..physics.friction import pressure_factor_kernel
-from ..physics.params import TyreConsts
+from ..physics.params import FrictionLaw, ThermalModel, TyreConsts, WearLaw
 from ..physics.pressure import gauge_pressure_kernel
 from ..physics.slip import slip_angle_kernel, slip_ratio_kernel, theoretical_slip_velocity_kernel
-from ..physics.tyre import tyre_step_held_kernel
+from ..physics.tyre import TyreForces, tyre_force_law_kernel, tyre_step_from_forces
 from .params import N_WHEELS, VehicleConsts, VehicleParams
 from .state import (
     O_ALPHA,
@@ -111,28 +111,48 @@ _INV_V_EPS = 1.0 / V_EPS
 #: Wheel spin below which the powertrain is taken as torque- rather than power-limited, rad/s.
 _MIN_POWER_SPIN = 1e-3
 
-#: Rows of the per-wheel scratch array of a substep (``w_scr``, (rows, 4)), what the body's
-#: solve and its limiters read and change per wheel: the wheel's row of the implicit system
-#: (:data:`WheelRow`: right-hand side, diagonal and its inverse, coupling to the body), whether
-#: its spin is prescribed and by how much it changes then, the brake's sign, whether the brake
-#: holds it locked, the wheel's forward speed at the substep's start, its commanded torques,
-#: the spin the commanded torques alone give, the wheel's row of d(v_wheel_x)/d(vx, vy, r) and
-#: its spin at the substep's start; and, for all of a control step's substeps, the factor its
-#: pressure gives its sliding friction.
+#: Rows of the per-wheel scratch array of a car's step (``w_scr``, (rows, 4)). What the body's
+#: solve and its limiters read and change per wheel in a substep: the wheel's row of the
+#: implicit system (:data:`WheelRow`: right-hand side, diagonal and its inverse, coupling to
+#: the body), whether its spin is prescribed and by how much it changes then, the brake's sign,
+#: whether the brake holds it locked, the wheel's forward speed at the substep's start, its
+#: commanded torques, the spin the commanded torques alone give and the wheel's row of
+#: d(v_wheel_x)/d(vx, vy, r). What the tyre's two stages pass on: the wheel's lateral and
+#: circumferential speeds and its load, then the forces' stage results (:data:`TyreForces`),
+#: then the rolling resistance and the frictional power. And, over all of a control step's
+#: substeps, the wheel's state (spin, tread and carcass temperatures, worn volume, friction
+#: work: read from the state buffers once and written back once) and the factor its pressure
+#: gives its sliding friction.
 SCRATCH_ROWS: tuple[str, ...] = (
     "qw", "d", "inv_d", "gx", "gy", "gr", "fixed", "domega", "sign", "locked", "vxw", "drive",
-    "brake", "solved", "ax0", "ax1", "ax2", "omega", "pressure_factor")
+    "brake", "solved", "ax0", "ax1", "ax2",
+    "vyw", "vcw", "load", "fx", "fy", "mu_k", "psi", "fz_slide", "slip_speed", "f_roll",
+    "p_friction",
+    "omega", "temperature", "carcass_temperature", "wear_volume", "friction_work",
+    "pressure_factor")
 _ROW = {name: k for k, name in enumerate(SCRATCH_ROWS)}
 _QW, _D, _INV_D, _GX, _GY, _GR = (_ROW[n] for n in ("qw", "d", "inv_d", "gx", "gy", "gr"))
 _FIXED, _DOMEGA, _SIGN, _LOCKED = (_ROW[n] for n in ("fixed", "domega", "sign", "locked"))
 _VXW, _DRIVE, _BRAKE, _SOLVED = (_ROW[n] for n in ("vxw", "drive", "brake", "solved"))
-_AX0, _AX1, _AX2, _OMEGA = (_ROW[n] for n in ("ax0", "ax1", "ax2", "omega"))
+_AX0, _AX1, _AX2 = (_ROW[n] for n in ("ax0", "ax1", "ax2"))
+_VYW, _VCW, _LOAD = (_ROW[n] for n in ("vyw", "vcw", "load"))
+_FX, _FY, _MU_K, _PSI, _FZ_SLIDE, _SLIP_SPEED = (
+    _ROW[n] for n in ("fx", "fy", "mu_k", "psi", "fz_slide", "slip_speed"))
+_F_ROLL, _P_FRICTION = _ROW["f_roll"], _ROW["p_friction"]
+_OMEGA, _TEMPERATURE, _CARCASS, _WEAR, _WORK = (
+    _ROW[n] for n in ("omega", "temperature", "carcass_temperature", "wear_volume",
+                      "friction_work"))
 _PRESSURE_FACTOR = _ROW["pressure_factor"]
 _N_SCRATCH = len(SCRATCH_ROWS)
 #: Most solves of a substep's body once limiters act, and the change in a prescribed wheel
 #: spin below which they stop, rad/s.
 _LIMITER_PASSES = 4
 _SPIN_TOLERANCE = 1e-6
+#: The tyre model's choices, as the tyre's constants hold them.
+_SAVKOOR, _COULOMB, _STRIBECK = (int(FrictionLaw.SAVKOOR), int(FrictionLaw.COULOMB),
+                                 int(FrictionLaw.STRIBECK))
+_LUMPED, _TWO_NODE = float(ThermalModel.LUMPED), float(ThermalModel.TWO_NODE)
+_ARCHARD, _FRICTIONAL_ENERGY = float(WearLaw.ARCHARD), float(WearLaw.FRICTIONAL_ENERGY)
 
 
 @kernel
@@ -513,6 +533,62 @@ def _body_motion(vx, vy, r, yaw, x, y, ax, ay, inc, lag, g_along, dt):
 
 
 @kernel_inline
+def _tyre_forces(law, surface, tc, w_scr):
+    """Every wheel's tyre forces (:data:`TyreForces`, into the scratch array) from its
+    velocities and load there, under the friction law ``law``: a loop over the four wheels
+    alone, free of branches, which compiles to SIMD lanes when ``law`` is a constant."""
+    for w in range(N_WHEELS):
+        f = tyre_force_law_kernel(law, w_scr[_VXW, w], w_scr[_VYW, w], w_scr[_VCW, w],
+                                  w_scr[_LOAD, w], w_scr[_PRESSURE_FACTOR, w], surface, tc)
+        w_scr[_FX, w], w_scr[_FY, w], w_scr[_MU_K, w] = f.fx, f.fy, f.mu_k
+        w_scr[_PSI, w], w_scr[_FZ_SLIDE, w] = f.psi, f.fz_slide
+        w_scr[_SLIP_SPEED, w] = f.slip_speed
+
+
+@kernel_inline
+def _tyre_forces_stage(law, surface, tc, w_scr):
+    """:func:`_tyre_forces` with the law made a constant in each branch: the law's choice is
+    taken once per substep, not once per wheel inside the loop."""
+    if law == _SAVKOOR:
+        _tyre_forces(_SAVKOOR, surface, tc, w_scr)
+    elif law == _COULOMB:
+        _tyre_forces(_COULOMB, surface, tc, w_scr)
+    else:
+        _tyre_forces(_STRIBECK, surface, tc, w_scr)
+
+
+@kernel_inline
+def _tyre_heat_and_wear(thermal_model, wear_law, t_air, dt, tc, w_scr):
+    """Every wheel's tyre state after the substep (temperatures, worn volume, friction work)
+    and its rolling resistance and frictional power, from its forces in the scratch array."""
+    for w in range(N_WHEELS):
+        f = TyreForces(w_scr[_FX, w], w_scr[_FY, w], w_scr[_MU_K, w], w_scr[_PSI, w],
+                       w_scr[_FZ_SLIDE, w], w_scr[_SLIP_SPEED, w])
+        res = tyre_step_from_forces(
+            thermal_model, wear_law, w_scr[_TEMPERATURE, w], w_scr[_CARCASS, w],
+            w_scr[_WEAR, w], w_scr[_WORK, w], w_scr[_VXW, w], w_scr[_VYW, w], w_scr[_VCW, w],
+            w_scr[_LOAD, w], t_air, dt, f, tc)
+        w_scr[_TEMPERATURE, w], w_scr[_CARCASS, w] = res.temperature, res.carcass_temperature
+        w_scr[_WEAR, w], w_scr[_WORK, w] = res.wear_volume, res.friction_work
+        w_scr[_F_ROLL, w], w_scr[_P_FRICTION, w] = res.f_roll, res.p_friction
+
+
+@kernel_inline
+def _tyre_heat_and_wear_stage(thermal_model, wear_law, t_air, dt, tc, w_scr):
+    """:func:`_tyre_heat_and_wear` with the thermal model and the wear law made constants in
+    each branch, as :func:`_tyre_forces_stage` does the friction law."""
+    if thermal_model == _LUMPED:
+        if wear_law == _ARCHARD:
+            _tyre_heat_and_wear(_LUMPED, _ARCHARD, t_air, dt, tc, w_scr)
+        else:
+            _tyre_heat_and_wear(_LUMPED, _FRICTIONAL_ENERGY, t_air, dt, tc, w_scr)
+    elif wear_law == _ARCHARD:
+        _tyre_heat_and_wear(_TWO_NODE, _ARCHARD, t_air, dt, tc, w_scr)
+    else:
+        _tyre_heat_and_wear(_TWO_NODE, _FRICTIONAL_ENERGY, t_air, dt, tc, w_scr)
+
+
+@kernel_inline
 def _advance_car(sc, wh, ob, i, mode, u0, u1, mass, t_air, surface, grade, c, tc, dt, lag,
                  n_substeps, w_scr):
     """Advance car ``i`` of the state buffers ``sc``, ``wh`` (:attr:`VehicleState.buffers`) by
@@ -520,79 +596,99 @@ def _advance_car(sc, wh, ob, i, mode, u0, u1, mass, t_air, surface, grade, c, tc
     load-transfer filter's gain for ``dt``. The outputs buffer ``ob`` receives the last
     substep's forces.
 
-    Each substep runs the stages above in turn: steering, powertrain, per wheel its kinematics,
-    tyre (forces, thermal model and wear), damping and row of the implicit system, then the
-    body's solve with the limiters, the wheels' spin and the body's motion. This function only
-    moves numbers between the buffers and the stages. It is one function for all of a car's
-    substeps, because numba reference-counts the arrays an inlined function takes each time it
-    is entered."""
+    Each substep runs the stages above in turn: steering and powertrain; each wheel's
+    kinematics and load; the four tyres' forces, then their heat and wear (each stage a loop
+    of its own over the wheels, with the tyre model's choices taken outside it); per wheel its
+    damping and row of the implicit system; then the body's solve with the limiters, the
+    wheels' spin and the body's motion. This function only moves numbers between the buffers
+    and the stages. The car's state is read from the buffers before the substeps and written
+    back after them: in between it lives in local variables and the scratch array, which the
+    compiler can keep apart from the buffers that every store might otherwise change. It is
+    one function for all of a car's substeps, because numba reference-counts the arrays an
+    inlined function takes each time it is entered."""
     inv_hyp = 1.0 / math.sqrt(1.0 + grade * grade)
     cos_grade, g_along = inv_hyp, G * grade * inv_hyp  # cos(theta), g sin(theta)
     re, inertia = c.rolling_radius, c.wheel_inertia
-    # The pressure's factor in the sliding friction is held over the substeps: the pressure
-    # follows the carcass temperature, minutes slow (docs/MODEL.md section 10.1).
+    law, thermal_model, wear_law = int(tc.friction_law), tc.thermal_model, tc.wear_law
+    vx, vy, r, steer = sc[S_VX, i], sc[S_VY, i], sc[S_YAW_RATE, i], sc[S_STEER, i]
+    yaw, x, y, ax, ay = sc[S_YAW, i], sc[S_X, i], sc[S_Y, i], sc[S_AX, i], sc[S_AY, i]
+    drive_energy = sc[S_DRIVE_ENERGY, i]
     for w in range(N_WHEELS):
-        pressure = gauge_pressure_kernel(wh[W_CARCASS_TEMPERATURE, i, w], tc.p_cold, tc.t_cold)
+        w_scr[_OMEGA, w] = wh[W_OMEGA, i, w]
+        w_scr[_TEMPERATURE, w] = wh[W_TEMPERATURE, i, w]
+        w_scr[_CARCASS, w] = wh[W_CARCASS_TEMPERATURE, i, w]
+        w_scr[_WEAR, w], w_scr[_WORK, w] = wh[W_WEAR, i, w], wh[W_FRICTION_WORK, i, w]
+        # The pressure's factor in the sliding friction is held over the substeps: the
+        # pressure follows the carcass temperature, minutes slow (docs/MODEL.md section 10.1).
+        pressure = gauge_pressure_kernel(w_scr[_CARCASS, w], tc.p_cold, tc.t_cold)
         w_scr[_PRESSURE_FACTOR, w] = pressure_factor_kernel(pressure, tc)
     for k in range(n_substeps):
         last = k == n_substeps - 1
-        vx, vy, r = sc[S_VX, i], sc[S_VY, i], sc[S_YAW_RATE, i]
-        steer = _steering_rate_limit(mode, u1, vx, vy, r, sc[S_STEER, i], c, dt)
-        sc[S_STEER, i] = steer
+        steer = _steering_rate_limit(mode, u1, vx, vy, r, steer, c, dt)
         spin = 0.0
         for w in range(N_WHEELS):
-            spin += c.drive_share[w] * wh[W_OMEGA, i, w]
+            spin += c.drive_share[w] * w_scr[_OMEGA, w]
         pt = _powertrain(mode, u0, spin, c)
 
         cos_steer, sin_steer = math.cos(steer), math.sin(steer)
-        fz = wheel_loads_kernel(mass, sc[S_AX, i], sc[S_AY, i], cos_grade, c)
-        body = _body_system(vx, vy, r, mass, g_along, c, dt)
+        fz = wheel_loads_kernel(mass, ax, ay, cos_grade, c)
         for w in range(N_WHEELS):
             kin = _wheel_kinematics(w, vx, vy, r, cos_steer, sin_steer, c)
-            omega = wh[W_OMEGA, i, w]
-            vcw = re * omega
-            load = max(fz[w], 0.0)
-            res = tyre_step_held_kernel(
-                wh[W_TEMPERATURE, i, w], wh[W_CARCASS_TEMPERATURE, i, w], wh[W_WEAR, i, w],
-                wh[W_FRICTION_WORK, i, w], kin.vx, kin.vy, vcw, load, t_air, surface, dt,
-                w_scr[_PRESSURE_FACTOR, w], tc)
-            wh[W_TEMPERATURE, i, w] = res.temperature
-            wh[W_CARCASS_TEMPERATURE, i, w] = res.carcass_temperature
-            wh[W_PRESSURE, i, w] = res.pressure
-            wh[W_WEAR, i, w], wh[W_FRICTION_WORK, i, w] = res.wear_volume, res.friction_work
-            t_roll = rolling_resistance_torque(res.f_roll, omega, re)
+            w_scr[_VXW, w], w_scr[_VYW, w] = kin.vx, kin.vy
+            w_scr[_VCW, w] = re * w_scr[_OMEGA, w]
+            w_scr[_LOAD, w] = max(fz[w], 0.0)
+        _tyre_forces_stage(law, surface, tc, w_scr)
+        _tyre_heat_and_wear_stage(thermal_model, wear_law, t_air, dt, tc, w_scr)
+
+        body = _body_system(vx, vy, r, mass, g_along, c, dt)
+        for w in range(N_WHEELS):
+            # The kinematics again: a few products, against ten more rows to keep.
+            kin = _wheel_kinematics(w, vx, vy, r, cos_steer, sin_steer, c)
+            omega, vcw, load = w_scr[_OMEGA, w], w_scr[_VCW, w], w_scr[_LOAD, w]
+            forces = TyreForces(w_scr[_FX, w], w_scr[_FY, w], w_scr[_MU_K, w], w_scr[_PSI, w],
+                                w_scr[_FZ_SLIDE, w], w_scr[_SLIP_SPEED, w])
+            t_roll = rolling_resistance_torque(w_scr[_F_ROLL, w], omega, re)
             torque = wheel_torque_estimate(pt.drive_total, pt.brake_total, w, omega, c) - t_roll
-            damping = _tyre_damping(res, kin.vx, kin.vy, vcw, load, torque, surface, tc, re,
+            damping = _tyre_damping(forces, kin.vx, kin.vy, vcw, load, torque, surface, tc, re,
                                     inertia, dt)
-            body = _add_tyre(body, kin, res.fx, res.fy, damping)
+            body = _add_tyre(body, kin, forces.fx, forces.fy, damping)
             drive = pt.drive_total * c.drive_share[w]
             brake = pt.brake_total * c.brake_share[w]
-            row = _wheel_row(kin, res.fx, damping.kx, omega, drive, brake, t_roll, re, inertia,
-                             dt)
+            row = _wheel_row(kin, forces.fx, damping.kx, omega, drive, brake, t_roll, re,
+                             inertia, dt)
             _store_wheel_row(w_scr, w, row, kin, omega, drive, brake)
             if last:
-                ob[O_FX, i, w], ob[O_FY, i, w], ob[O_FZ, i, w] = res.fx, res.fy, load
+                ob[O_FX, i, w], ob[O_FY, i, w], ob[O_FZ, i, w] = forces.fx, forces.fy, load
                 ob[O_KAPPA, i, w] = slip_ratio_kernel(kin.vx, vcw)
                 ob[O_ALPHA, i, w] = slip_angle_kernel(kin.vx, kin.vy)
-                ob[O_P_FRICTION, i, w] = res.p_friction
+                ob[O_P_FRICTION, i, w] = w_scr[_P_FRICTION, w]
 
         inc = _body_solve(mode, u0, pt.available, body, c, dt, w_scr)
         energy = 0.0
         for w in range(N_WHEELS):
             spun = _wheel_spin_update(w_scr, w, inc)
-            wh[W_OMEGA, i, w] = spun.omega
+            w_scr[_OMEGA, w] = spun.omega
             if last:
                 # Torque along the spin drives, against it brakes.
                 along = spun.applied if spun.omega >= 0.0 else -spun.applied
                 ob[O_DRIVE_TORQUE, i, w] = max(along, 0.0)
                 ob[O_BRAKE_TORQUE, i, w] = max(-along, 0.0)
             energy += max(spun.applied * spun.omega, 0.0) * dt
-        sc[S_DRIVE_ENERGY, i] += energy
+        drive_energy += energy
 
-        m = _body_motion(vx, vy, r, sc[S_YAW, i], sc[S_X, i], sc[S_Y, i], sc[S_AX, i],
-                         sc[S_AY, i], inc, lag, g_along, dt)
-        sc[S_VX, i], sc[S_VY, i], sc[S_YAW_RATE, i], sc[S_YAW, i] = m.vx, m.vy, m.r, m.yaw
-        sc[S_X, i], sc[S_Y, i], sc[S_AX, i], sc[S_AY, i] = m.x, m.y, m.ax, m.ay
+        m = _body_motion(vx, vy, r, yaw, x, y, ax, ay, inc, lag, g_along, dt)
+        vx, vy, r, yaw, x, y, ax, ay = m.vx, m.vy, m.r, m.yaw, m.x, m.y, m.ax, m.ay
+    sc[S_VX, i], sc[S_VY, i], sc[S_YAW_RATE, i], sc[S_STEER, i] = vx, vy, r, steer
+    sc[S_YAW, i], sc[S_X, i], sc[S_Y, i], sc[S_AX, i], sc[S_AY, i] = yaw, x, y, ax, ay
+    sc[S_DRIVE_ENERGY, i] = drive_energy
+    for w in range(N_WHEELS):
+        wh[W_OMEGA, i, w] = w_scr[_OMEGA, w]
+        wh[W_TEMPERATURE, i, w] = w_scr[_TEMPERATURE, w]
+        wh[W_CARCASS_TEMPERATURE, i, w] = w_scr[_CARCASS, w]
+        wh[W_WEAR, i, w], wh[W_FRICTION_WORK, i, w] = w_scr[_WEAR, w], w_scr[_WORK, w]
+        # The pressure after the last substep (the tyre's step gives it from its carcass
+        # temperature, docs/MODEL.md section 6).
+        wh[W_PRESSURE, i, w] = gauge_pressure_kernel(w_scr[_CARCASS, w], tc.p_cold, tc.t_cold)
 
 
 @kernel_inline
