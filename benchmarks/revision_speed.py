@@ -12,9 +12,9 @@ prints the best rate of each, in car-steps per second of :meth:`CarBatch.step` (
 step: no info, no autoreset; with ``--env-step``, ``TyreWearVectorEnv.step`` with its info and
 autoreset), and their ratio, for each thread count.
 
-It first checks that the two give bit-identical observations, rewards and states over a drive
-with resets on every action mode it times, and says so: a change meant only to be faster must
-print ``identical``.
+It first checks that the two give bit-identical observations, rewards, info arrays and states
+over a drive with resets on every action mode it times, and says so: a change meant only to be
+faster must print ``identical``.
 """
 
 from __future__ import annotations
@@ -79,14 +79,17 @@ def load_revision(rev: str, into: Path) -> ModuleType:
 
 
 def drive(module: ModuleType, n: int, steps: int, **kwargs: object) -> list[np.ndarray]:
-    """Observations, rewards and final state of ``steps`` random-action steps of ``n`` cars."""
+    """Observations, rewards, the info's arrays and the final state of ``steps`` random-action
+    steps of ``n`` cars."""
     env = module.TyreWearVectorEnv(num_envs=n, **kwargs)
     env.reset(seed=0)
     actions = np.random.default_rng(1).uniform(-1, 1, size=(steps, n, 2)).astype(np.float32)
     out = []
     for a in actions:
-        obs, reward, *_ = env.step(a)
+        obs, reward, _, _, info = env.step(a)
         out += [obs, reward]
+        out += [np.asarray(v) for _, v in sorted(info.items())
+                if isinstance(v, np.ndarray) and v.dtype != object]
     return out + [x.copy() for x in env.batch.state.buffers] + [env.batch.outputs.buffer.copy()]
 
 

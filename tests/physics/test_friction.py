@@ -11,8 +11,8 @@ from tyrewear_gym.physics import FrictionLaw, TyreParams, friction_coefficients,
 from tyrewear_gym.physics.friction import (
     SAVKOOR_MIN_PRESSURE_RATIO,
     friction_held_kernel,
-    friction_law_kernel,
     friction_kernel,
+    friction_law_kernel,
     pressure_factor_kernel,
 )
 

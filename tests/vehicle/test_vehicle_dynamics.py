@@ -32,10 +32,10 @@ from tyrewear_gym.vehicle import (
     Drivetrain,
     VehicleOutputs,
     VehicleParams,
+    dynamics,
     initial_state,
     step_cars,
 )
-from tyrewear_gym.vehicle import dynamics
 from tyrewear_gym.vehicle.params import PEAK_SLIP_REFERENCE_SPEED
 
 P = VehicleParams()
