@@ -24,8 +24,8 @@ def test_the_scratch_rows_are_declared_once_and_distinct():
     assert len(set(rows)) == len(rows) == dyn.N_SCRATCH
     constants = [dyn._QW, dyn._D, dyn._INV_D, dyn._GX, dyn._GY, dyn._GR, dyn._FIXED,
                  dyn._DOMEGA, dyn._SIGN, dyn._LOCKED, dyn._VXW, dyn._DRIVE, dyn._BRAKE,
-                 dyn._SOLVED, dyn._AX0, dyn._AX1, dyn._AX2, dyn._VYW, dyn._VCW, dyn._LOAD,
-                 dyn._FX, dyn._FY, dyn._MU_K, dyn._PSI, dyn._FZ_SLIDE, dyn._SLIP_SPEED,
+                 dyn._SOLVED, dyn._AX0, dyn._AX1, dyn._AX2, dyn._AY2, dyn._VYW, dyn._VCW,
+                 dyn._LOAD, dyn._FX, dyn._FY, dyn._MU_K, dyn._PSI, dyn._FZ_SLIDE, dyn._SLIP_SPEED,
                  dyn._F_ROLL, dyn._P_FRICTION, dyn._OMEGA, dyn._TEMPERATURE, dyn._CARCASS,
                  dyn._WEAR, dyn._WORK, dyn._PRESSURE_FACTOR]
     assert sorted(constants) == list(range(len(rows)))
@@ -75,6 +75,10 @@ def test_a_wheels_frame_is_orthonormal_and_gives_its_contact_velocity(w, vx, vy,
     if w >= 2:  # rear wheels do not steer
         kin0 = dyn._wheel_kinematics(w, vx, vy, r, 1.0, 0.0, C)
         assert kin == kin0
+    # What the scratch array keeps of it gives it back, bit for bit.
+    w_scr = np.full((dyn.N_SCRATCH, 4), np.nan)
+    dyn._keep_kinematics(w_scr, w, kin)
+    assert dyn._kept_kinematics(w_scr, w) == kin
 
 
 @settings(max_examples=60, deadline=None)

@@ -115,17 +115,19 @@ _MIN_POWER_SPIN = 1e-3
 #: solve and its limiters read and change per wheel in a substep: the wheel's row of the
 #: implicit system (:data:`WheelRow`: right-hand side, diagonal and its inverse, coupling to
 #: the body), whether its spin is prescribed and by how much it changes then, the brake's sign,
-#: whether the brake holds it locked, the wheel's forward speed at the substep's start, its
-#: commanded torques, the spin the commanded torques alone give and the wheel's row of
-#: d(v_wheel_x)/d(vx, vy, r). What the tyre's two stages pass on: the wheel's lateral and
-#: circumferential speeds and its load, then the forces' stage results (:data:`TyreForces`),
+#: whether the brake holds it locked, its commanded torques and the spin they alone give. The
+#: wheel's kinematics at the substep's start (:data:`WheelKinematics`, kept by
+#: :func:`_keep_kinematics`): its forward speed, its frame's forward row d(v_wheel_x)/d(vx, vy,
+#: r) and the yaw term of its left row (the rest of that row is the forward one turned a right
+#: angle), and its lateral speed. What the tyre's two stages pass on: the wheel's
+#: circumferential speed and its load, then the forces' stage results (:data:`TyreForces`),
 #: then the rolling resistance and the frictional power. And, over all of a control step's
 #: substeps, the wheel's state (spin, tread and carcass temperatures, worn volume, friction
 #: work: read from the state buffers once and written back once) and the factor its pressure
 #: gives its sliding friction.
 SCRATCH_ROWS: tuple[str, ...] = (
     "qw", "d", "inv_d", "gx", "gy", "gr", "fixed", "domega", "sign", "locked", "vxw", "drive",
-    "brake", "solved", "ax0", "ax1", "ax2",
+    "brake", "solved", "ax0", "ax1", "ax2", "ay2",
     "vyw", "vcw", "load", "fx", "fy", "mu_k", "psi", "fz_slide", "slip_speed", "f_roll",
     "p_friction",
     "omega", "temperature", "carcass_temperature", "wear_volume", "friction_work",
@@ -134,7 +136,7 @@ _ROW = {name: k for k, name in enumerate(SCRATCH_ROWS)}
 _QW, _D, _INV_D, _GX, _GY, _GR = (_ROW[n] for n in ("qw", "d", "inv_d", "gx", "gy", "gr"))
 _FIXED, _DOMEGA, _SIGN, _LOCKED = (_ROW[n] for n in ("fixed", "domega", "sign", "locked"))
 _VXW, _DRIVE, _BRAKE, _SOLVED = (_ROW[n] for n in ("vxw", "drive", "brake", "solved"))
-_AX0, _AX1, _AX2 = (_ROW[n] for n in ("ax0", "ax1", "ax2"))
+_AX0, _AX1, _AX2, _AY2 = (_ROW[n] for n in ("ax0", "ax1", "ax2", "ay2"))
 _VYW, _VCW, _LOAD = (_ROW[n] for n in ("vyw", "vcw", "load"))
 _FX, _FY, _MU_K, _PSI, _FZ_SLIDE, _SLIP_SPEED = (
     _ROW[n] for n in ("fx", "fy", "mu_k", "psi", "fz_slide", "slip_speed"))
@@ -376,6 +378,24 @@ def _wheel_kinematics(w, vx, vy, r, cos_steer, sin_steer, c):
 
 
 @kernel_inline
+def _keep_kinematics(w_scr, w, kin):
+    """Keep wheel ``w``'s kinematics in the scratch array, for the tyre's stages, the damping
+    and the limiters (what :func:`_kept_kinematics` reads back)."""
+    w_scr[_VXW, w], w_scr[_VYW, w] = kin.vx, kin.vy
+    w_scr[_AX0, w], w_scr[_AX1, w], w_scr[_AX2, w] = kin.ax0, kin.ax1, kin.ax2
+    w_scr[_AY2, w] = kin.ay2
+
+
+@kernel_inline
+def _kept_kinematics(w_scr, w):
+    """Wheel ``w``'s :data:`WheelKinematics` from the scratch array: the frame's forward row is
+    its angle's cosine and sine, its left row that turned a right angle."""
+    ax0, ax1 = w_scr[_AX0, w], w_scr[_AX1, w]
+    return WheelKinematics(ax0, ax1, w_scr[_VXW, w], w_scr[_VYW, w], ax0, ax1, w_scr[_AX2, w],
+                           -ax1, ax0, w_scr[_AY2, w])
+
+
+@kernel_inline
 def _tyre_damping(res, vxw, vyw, vcw, load, torque, surface, tc, re, inertia, dt):
     """The tyre's damping for the implicit step, N per m/s of slip velocity.
 
@@ -451,15 +471,13 @@ def _wheel_row(kin, fx, kx, omega, drive, brake, t_roll, re, inertia, dt):
 
 
 @kernel_inline
-def _store_wheel_row(w_scr, w, row, kin, omega, drive, brake):
-    """Keep wheel ``w``'s row, what the limiters need and its spin in the scratch array."""
+def _store_wheel_row(w_scr, w, row, drive, brake):
+    """Keep wheel ``w``'s row and its commanded torques in the scratch array."""
     w_scr[_QW, w], w_scr[_D, w], w_scr[_INV_D, w] = row.qw, row.d, row.inv_d
     w_scr[_GX, w], w_scr[_GY, w], w_scr[_GR, w] = row.gx, row.gy, row.gr
     w_scr[_FIXED, w], w_scr[_DOMEGA, w], w_scr[_SIGN, w] = row.fixed, 0.0, row.sign
     w_scr[_LOCKED, w] = row.fixed
-    w_scr[_VXW, w], w_scr[_DRIVE, w], w_scr[_BRAKE, w] = kin.vx, drive, brake
-    w_scr[_AX0, w], w_scr[_AX1, w], w_scr[_AX2, w] = kin.ax0, kin.ax1, kin.ax2
-    w_scr[_OMEGA, w] = omega
+    w_scr[_DRIVE, w], w_scr[_BRAKE, w] = drive, brake
 
 
 @kernel_inline
@@ -634,7 +652,7 @@ def _advance_car(sc, wh, ob, i, mode, u0, u1, mass, t_air, surface, grade, c, tc
         fz = wheel_loads_kernel(mass, ax, ay, cos_grade, c)
         for w in range(N_WHEELS):
             kin = _wheel_kinematics(w, vx, vy, r, cos_steer, sin_steer, c)
-            w_scr[_VXW, w], w_scr[_VYW, w] = kin.vx, kin.vy
+            _keep_kinematics(w_scr, w, kin)
             w_scr[_VCW, w] = re * w_scr[_OMEGA, w]
             w_scr[_LOAD, w] = max(fz[w], 0.0)
         _tyre_forces_stage(law, surface, tc, w_scr)
@@ -642,8 +660,7 @@ def _advance_car(sc, wh, ob, i, mode, u0, u1, mass, t_air, surface, grade, c, tc
 
         body = _body_system(vx, vy, r, mass, g_along, c, dt)
         for w in range(N_WHEELS):
-            # The kinematics again: a few products, against ten more rows to keep.
-            kin = _wheel_kinematics(w, vx, vy, r, cos_steer, sin_steer, c)
+            kin = _kept_kinematics(w_scr, w)
             omega, vcw, load = w_scr[_OMEGA, w], w_scr[_VCW, w], w_scr[_LOAD, w]
             forces = TyreForces(w_scr[_FX, w], w_scr[_FY, w], w_scr[_MU_K, w], w_scr[_PSI, w],
                                 w_scr[_FZ_SLIDE, w], w_scr[_SLIP_SPEED, w])
@@ -656,7 +673,7 @@ def _advance_car(sc, wh, ob, i, mode, u0, u1, mass, t_air, surface, grade, c, tc
             brake = pt.brake_total * c.brake_share[w]
             row = _wheel_row(kin, forces.fx, damping.kx, omega, drive, brake, t_roll, re,
                              inertia, dt)
-            _store_wheel_row(w_scr, w, row, kin, omega, drive, brake)
+            _store_wheel_row(w_scr, w, row, drive, brake)
             if last:
                 ob[O_FX, i, w], ob[O_FY, i, w], ob[O_FZ, i, w] = forces.fx, forces.fy, load
                 ob[O_KAPPA, i, w] = slip_ratio_kernel(kin.vx, vcw)
