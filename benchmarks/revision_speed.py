@@ -88,7 +88,7 @@ def drive(module: ModuleType, n: int, steps: int, **kwargs: object) -> list[np.n
     for a in actions:
         obs, reward, _, _, info = env.step(a)
         out += [obs, reward]
-        out += [np.asarray(v) for _, v in sorted(info.items())
+        out += [v for _, v in sorted(info.items())
                 if isinstance(v, np.ndarray) and v.dtype != object]
     return out + [x.copy() for x in env.batch.state.buffers] + [env.batch.outputs.buffer.copy()]
 

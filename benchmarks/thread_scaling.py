@@ -6,10 +6,10 @@ Times, in turns within each of ``K`` rounds, one thread and ``T`` threads (defau
 of
 
 * the batched step (``CarBatch.step`` of ``N`` cars, default 4096, under random actions);
-* the derivation of every tyre's projected life for the info (``tyre_life_kernel``, the
-  kernel of ``CarBatch.tyre_life``) at ``N`` cars and at four times as many: a kernel tens of
-  times cheaper a car than the step, for which the threads' hand-over counts (it is why
-  ``LIFE_PARALLEL_MIN_CARS`` lies between the two);
+* the derivation of every tyre's projected life for the info (``CarBatch.tyre_life``) at
+  ``N`` cars and at four times as many: a kernel tens of times cheaper a car than the step, for
+  which the threads' hand-over counts (it is why ``LIFE_PARALLEL_MIN_CARS`` lies between the
+  two);
 * a GIL-free compiled loop of ``exp``, ``log``, a square root and divisions over a small array
   per thread, which stays in the core's cache: the most a core's arithmetic can give;
 * a GIL-free compiled loop that streams arrays far larger than the cache: what the memory
@@ -38,8 +38,7 @@ from _timing import in_turns, seconds  # noqa: E402
 from numba import njit  # noqa: E402
 
 from tyrewear_gym.envs import TyreWearVectorEnv  # noqa: E402
-from tyrewear_gym.envs.core import tyre_life_kernel  # noqa: E402
-from tyrewear_gym.envs.threads import available_cores, run_parts  # noqa: E402
+from tyrewear_gym.envs.threads import available_cores  # noqa: E402
 
 #: Elements of each thread's array of the cache loop (32 KiB), and its passes over it a run.
 CACHE_ELEMENTS = 4096
@@ -156,13 +155,10 @@ def life_rates(n: int, threads: int, route: str,
     env.reset(seed=seed)
     for a in np.random.default_rng(seed).uniform(-1.0, 1.0, size=(3, n, 2)):
         env.batch.step(a)
-    b = env.batch.buffers
-    km, now_km = np.empty((n, 4)), np.empty((n, 4))
-    args = (b.scalars, b.wheels, b.cars, b.tyre_rows, b.consts, km, now_km)
 
     def derive(t: int) -> None:
         for _ in range(LIFE_REPEATS):
-            run_parts(tyre_life_kernel, n, t, args)
+            env.batch.tyre_life(threads=t)
 
     def run(t: int) -> float:
         return LIFE_REPEATS * n / seconds(derive, t)

@@ -257,6 +257,21 @@ def test_tyre_life_is_inf_after_a_reset_and_finite_once_worn():
     assert np.isfinite(batch.tyre_life_km[0]).all() and np.isinf(batch.tyre_life_km[1]).all()
 
 
+def test_tyre_life_is_the_same_on_any_threads_and_refuses_a_bad_count():
+    batch = core.CarBatch(16, make_config("country"))
+    batch.reset(np.arange(16), [np.random.default_rng(i) for i in range(16)])
+    for a in np.random.default_rng(0).uniform(-1.0, 1.0, size=(20, 16, 2)):
+        batch.step(a)
+    default, one, three = batch.tyre_life(), batch.tyre_life(threads=1), batch.tyre_life(3)
+    for life in (one, three):
+        assert life.km.tobytes() == default.km.tobytes()
+        assert life.now_km.tobytes() == default.now_km.tobytes()
+    assert np.isfinite(default.km).all()
+    for bad in (0, -1, 1.5, True, "2"):
+        with pytest.raises(ValueError, match=f"threads={bad!r}: expected an int >= 1 or None"):
+            batch.tyre_life(threads=bad)
+
+
 def test_each_preview_entry_is_read_once_at_its_own_station():
     from tyrewear_gym.envs import observation as ob
     ahead, slots = core._PREVIEW_AHEAD, core._PREVIEW_SLOTS

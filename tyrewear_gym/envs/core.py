@@ -529,13 +529,22 @@ class CarBatch:
 
     _VIEWS = ("cars", "terminated", "truncated", "success", "wear_rate", "buffers")
 
-    def tyre_life(self) -> TyreLife:
+    def tyre_life(self, threads: int | None = None) -> TyreLife:
         """Every car's projected tyre life, km, (n, 4) arrays (fresh copies): ``km`` at this
-        episode's wear per km so far, ``now_km`` at the last step's (:data:`TyreLife`)."""
+        episode's wear per km so far, ``now_km`` at the last step's (:data:`TyreLife`).
+
+        ``threads``: how many threads derive it; ``None`` (default): the batch's own from
+        :data:`LIFE_PARALLEL_MIN_CARS` cars, the calling thread below. Any count gives the same
+        values, bit for bit.
+        """
+        if threads is None:
+            threads = self.threads if self.n >= LIFE_PARALLEL_MIN_CARS else 1
+        elif isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) \
+                or threads < 1:
+            raise ValueError(f"threads={threads!r}: expected an int >= 1 or None")
         km, now_km = np.empty((self.n, N_WHEELS)), np.empty((self.n, N_WHEELS))
         b = self.buffers
-        threads = self.threads if self.n >= LIFE_PARALLEL_MIN_CARS else 1
-        run_parts(tyre_life_kernel, self.n, threads,
+        run_parts(tyre_life_kernel, self.n, int(threads),
                   (b.scalars, b.wheels, b.cars, b.tyre_rows, b.consts, km, now_km))
         return TyreLife(km, now_km)
 
