@@ -1,7 +1,8 @@
 """The batched step of this checkout against another revision's, timed in the same process.
 
     python benchmarks/revision_speed.py [--against REV] [--cars N] [--threads 1 2]
-                                        [--rounds K] [--steps S] [--route NAME] [--env-step]
+                                        [--rounds K] [--steps S] [--route NAME]
+                                        [--env-step | --single-env]
 
 On a shared machine whose speed drifts by tens of percent within a minute, a benchmark run
 before a change and one after it mostly measure the drift. This script loads both versions of
@@ -10,7 +11,9 @@ name of its own, and this checkout's. It steps a batch of each in turns (``REV``
 checkout, ``REV``, ...; ``--steps`` random-action steps a round, from the same reset) and
 prints the best rate of each, in car-steps per second of :meth:`CarBatch.step` (the compiled
 step: no info, no autoreset; with ``--env-step``, ``TyreWearVectorEnv.step`` with its info and
-autoreset), and their ratio, for each thread count.
+autoreset), and their ratio, for each thread count. With ``--single-env`` it times the single
+``TyreWearEnv.step`` instead (its info included; ``--steps`` times 50 steps a round, resets
+included), which runs on the calling thread.
 
 It first checks that the two give bit-identical observations, rewards, info arrays and states
 over a drive with resets on every action mode it times, and says so: a change meant only to be
@@ -49,6 +52,8 @@ PACKAGE = "tyrewear_gym"
 #: Steps of the bit-identity drive, and its batch (resets happen within it).
 CHECK_STEPS = 150
 CHECK_CARS = 64
+#: Single-env steps of a timed round per ``--steps``.
+SINGLE_STEPS_PER_STEP = 50
 
 
 def load_revision(rev: str, into: Path) -> ModuleType:
@@ -93,6 +98,58 @@ def drive(module: ModuleType, n: int, steps: int, **kwargs: object) -> list[np.n
     return out + [x.copy() for x in env.batch.state.buffers] + [env.batch.outputs.buffer.copy()]
 
 
+def single_env_class(module: ModuleType) -> type:
+    """The ``TyreWearEnv`` of the package whose ``envs.vector_env`` is ``module``."""
+    return importlib.import_module(module.__name__.rsplit(".", 1)[0] + ".tyre_wear_env").TyreWearEnv
+
+
+def single_actions(steps: int) -> np.ndarray:
+    """The single env's random actions, float32 as its action space."""
+    return np.random.default_rng(1).uniform(-1, 1, size=(steps, 2)).astype(np.float32)
+
+
+def drive_single(module: ModuleType, steps: int, **kwargs: object) -> list[np.ndarray]:
+    """Observations, rewards and the info's numbers of ``steps`` random-action steps of the
+    single env, with resets."""
+    env = single_env_class(module)(**kwargs)
+    env.reset(seed=0)
+    out = []
+    for a in single_actions(steps):
+        obs, reward, terminated, truncated, info = env.step(a)
+        out += [obs, np.float64(reward)]
+        out += [np.asarray(v, dtype=np.float64) for _, v in sorted(info.items())
+                if isinstance(v, (np.ndarray, float))]
+        if terminated or truncated:
+            env.reset()
+    return out
+
+
+def single_rates(modules: dict[str, ModuleType], route: str, steps: int,
+                 rounds: int) -> dict[str, float]:
+    """The best steps per second of each module's single ``TyreWearEnv.step``, timed in turns."""
+    actions = single_actions(steps)
+    envs = {}
+    for label, module in modules.items():
+        env = single_env_class(module)(route=route)
+        env.reset(seed=0)
+        for a in actions[:100]:  # warm-up
+            env.step(a)
+        envs[label] = env
+
+    def replay(env: object) -> None:
+        for a in actions:
+            _, _, terminated, truncated, _ = env.step(a)
+            if terminated or truncated:
+                env.reset()
+
+    def rate(env: object) -> float:
+        env.reset(seed=0)
+        return steps / seconds(replay, env)
+
+    rates = in_turns({label: partial(rate, env) for label, env in envs.items()}, rounds)
+    return {label: float(r.max()) for label, r in rates.items()}
+
+
 def identical(a: list[np.ndarray], b: list[np.ndarray]) -> bool:
     return len(a) == len(b) and all(x.tobytes() == y.tobytes() for x, y in zip(a, b))
 
@@ -112,6 +169,7 @@ def timed_rates(modules: dict[str, ModuleType], n: int, threads: int, route: str
         for a in actions[:2]:  # warm-up
             step(a)
         steppers[label] = env, step
+
     def replay(step: Callable[[np.ndarray], object]) -> None:
         for a in actions:
             step(a)
@@ -134,8 +192,11 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=10, help="timed rounds; the best counts")
     parser.add_argument("--steps", type=int, default=30, help="steps of a timed round")
     parser.add_argument("--route", default="country", help="route of the cars")
-    parser.add_argument("--env-step", action="store_true",
-                        help="time TyreWearVectorEnv.step (info, autoreset), not CarBatch.step")
+    which = parser.add_mutually_exclusive_group()
+    which.add_argument("--env-step", action="store_true",
+                       help="time TyreWearVectorEnv.step (info, autoreset), not CarBatch.step")
+    which.add_argument("--single-env", action="store_true",
+                       help="time the single TyreWearEnv.step (info, resets)")
     args = parser.parse_args()
     for flag in ("cars", "rounds", "steps"):
         if getattr(args, flag) < 1:
@@ -152,6 +213,20 @@ def main() -> None:
             parser.error(f"--against {args.against!r}: expected a git revision of the "
                          f"checkout at {REPO} that has the package ({detail.strip()})")
         modules = {args.against: old, "this checkout": current_vector_env}
+        if args.single_env:
+            steps = args.steps * SINGLE_STEPS_PER_STEP
+            print(f"TyreWearEnv.step, {args.against} against this checkout "
+                  f"({tyrewear_gym.__file__}), on {args.route}, best of {args.rounds} rounds of "
+                  f"{steps} steps")
+            same = identical(drive_single(old, 2 * CHECK_STEPS),
+                             drive_single(current_vector_env, 2 * CHECK_STEPS))
+            print(f"  torque actions, {2 * CHECK_STEPS} steps: "
+                  f"{'identical' if same else 'DIFFERENT'}")
+            rates = single_rates(modules, args.route, steps, args.rounds)
+            base, new = rates[args.against], rates["this checkout"]
+            print(f"{'':>7} {args.against:>16} {'this checkout':>16} {'ratio':>7}")
+            print(f"{'steps/s':>7} {base:>16,.0f} {new:>16,.0f} {new / base:>7.3f}")
+            return
         what = "TyreWearVectorEnv.step" if args.env_step else "CarBatch.step"
         print(f"{what}, {args.against} against this checkout ({tyrewear_gym.__file__}), "
               f"{args.cars} cars on {args.route}, best of {args.rounds} rounds of {args.steps} "

@@ -12,7 +12,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from tyrewear_gym.envs import vector_env
+from tyrewear_gym.envs import TyreWearEnv, vector_env
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -51,10 +51,18 @@ def test_identical_sees_a_changed_bit(bench):
     assert not bench.identical(a, a[:1])
 
 
+def test_the_single_envs_drive_is_its_own_and_tells_configurations_apart(bench):
+    assert bench.single_env_class(vector_env) is TyreWearEnv
+    drive = bench.drive_single(vector_env, 20)
+    assert len(drive) > 40 and bench.identical(drive, bench.drive_single(vector_env, 20))
+    assert not bench.identical(drive, bench.drive_single(vector_env, 20, route="city"))
+
+
 @pytest.mark.parametrize("argv, message", [
     (["--against", "no-such-revision"], r"--against 'no-such-revision': expected a git revision"),
     (["--cars", "0"], r"--cars 0: expected >= 1"),
     (["--threads", "0"], r"--threads \[0\]: expected counts >= 1"),
+    (["--env-step", "--single-env"], r"not allowed with argument"),
 ])
 def test_bad_arguments_are_named(bench, monkeypatch, capsys, argv, message):
     monkeypatch.setattr(sys, "argv", ["revision_speed.py", *argv])
