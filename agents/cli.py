@@ -13,13 +13,12 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-import yaml
-
 from tyrewear_gym.road import list_routes
 
-from .config import ALGORITHMS, ConfigError, TrainConfig, merged, parse_key_values
+from .config import ALGORITHMS, ConfigError, TrainConfig, check_run, merged, parse_key_values
 from .routes import RANDOM_ROUTE
 from .teacher import TEACHERS
+from .yaml_io import read_yaml
 
 #: train.py's flags that --resume may repeat only with the run's own value: (flag, field).
 _RUN_FLAGS = (("--algo", "algo"), ("--route", "route"), ("--n-envs", "n_envs"),
@@ -110,7 +109,8 @@ def _train_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress-bar", action="store_true", help="hide the progress bar")
     p.add_argument("--resume", type=Path, default=None, metavar="RUN_DIR",
                    help="continue an interrupted run from its last checkpoint")
-    p.add_argument("--force", action="store_true", help="overwrite an existing --out folder")
+    p.add_argument("--force", action="store_true", help="replace an existing run folder "
+                   "(one that train.py wrote: it holds config.yaml and nothing else)")
     return p
 
 
@@ -118,11 +118,12 @@ def build_train_config(args: argparse.Namespace) -> TrainConfig:
     """The :class:`TrainConfig` of parsed flags over ``--config`` over the defaults."""
     data: dict = {}
     if args.config is not None:
-        if not args.config.is_file():
-            raise ConfigError(f"--config {args.config}: no such file")
-        loaded = yaml.safe_load(args.config.read_text()) or {}
+        loaded = read_yaml(args.config, f"--config {args.config}")
+        if loaded is None:
+            loaded = {}
         if not isinstance(loaded, dict):
-            raise ConfigError(f"--config {args.config}: expected a mapping of TrainConfig fields")
+            raise ConfigError(f"--config {args.config}: expected a mapping of TrainConfig "
+                              f"fields, not {type(loaded).__name__}")
         data.update(loaded)
     flags = {"algo": args.algo, "route": args.route, "timesteps": args.timesteps,
              "n_envs": args.n_envs, "seed": args.seed, "out": args.out, "vec_env": args.vec_env,
@@ -130,11 +131,15 @@ def build_train_config(args: argparse.Namespace) -> TrainConfig:
              "eval_freq": args.eval_freq, "eval_episodes": args.eval_episodes,
              "teacher": args.teacher}
     data.update({k: v for k, v in flags.items() if v is not None})
-    if args.env_kwargs:
-        data["env_kwargs"] = {**data.get("env_kwargs", {}), **parse_key_values(args.env_kwargs)}
-    if args.hyperparams:
-        data["hyperparams_overrides"] = {**data.get("hyperparams_overrides", {}),
-                                         **parse_key_values(args.hyperparams, "--hyperparams")}
+    for flag, key, pairs in (("--env-kwargs", "env_kwargs", args.env_kwargs),
+                             ("--hyperparams", "hyperparams_overrides", args.hyperparams)):
+        if not pairs:
+            continue
+        given = data.get(key, {})
+        if not isinstance(given, dict):
+            raise ConfigError(f"--config {args.config}: {key}={given!r}: expected a mapping "
+                              "of names to values")
+        data[key] = {**given, **parse_key_values(pairs, flag)}
     if args.no_progress_bar:
         data["progress_bar"] = False
     if args.no_residual:
@@ -142,7 +147,7 @@ def build_train_config(args: argparse.Namespace) -> TrainConfig:
     if "out" not in data:
         data["out"] = f"runs/{data.get('algo', 'ppo')}_{data.get('route', 'country')}"
     cfg = TrainConfig.from_dict(data, source=str(args.config or "flags"))
-    cfg.hyperparams()  # reads and checks the hyperparameter file and overrides now
+    check_run(cfg)  # the hyperparameters, the residual's base and the teacher, now
     return cfg
 
 

@@ -25,15 +25,17 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
 
 import tyrewear_gym
-from tyrewear_gym.checks import integer, optional
+from tyrewear_gym.checks import integer, number, optional
 from tyrewear_gym.envs import make_config
 from tyrewear_gym.road import list_routes
 
+from .errors import ConfigError
 from .optimum import unplannable
 from .routes import RANDOM_ROUTE, check_random_roads, concrete_route
-from .teacher import TEACHERS
+from .teacher import TEACHERS, TeacherError, check_teacher
 from .vec_env import VEC_ENV_KINDS
 from .wrappers import ResidualConfig, SteeringGain
+from .yaml_io import read_yaml
 
 #: Algorithms by their command-line name.
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3, "a2c": A2C}
@@ -66,10 +68,6 @@ RESIDUAL_WRAPPER = "agents.wrappers.ResidualWrapper"
 #: The plain policy's steering-gain wrapper's name in ``env_wrapper``.
 STEERING_WRAPPER = "agents.wrappers.SteeringGainWrapper"
 _LINEAR_SCHEDULE = re.compile(r"^lin_([0-9.eE+-]+)$")
-
-
-class ConfigError(ValueError):
-    """A bad configuration value, raised before any training starts."""
 
 
 # ---------------------------------------------------------------------------------------------
@@ -388,8 +386,8 @@ def load_hyperparams(algo: str, path: str | Path | None = None,
     file = Path(path) if path is not None else HYPERPARAMS_DIR / f"{algo}.yml"
     if not file.is_file():
         raise ConfigError(f"hyperparameter file {file} does not exist")
-    data = yaml.safe_load(file.read_text()) or {}
-    if env_id not in data:
+    data = read_yaml(file, f"hyperparameter file {file}") or {}
+    if not isinstance(data, Mapping) or env_id not in data:
         raise ConfigError(f"{file}: no entry {env_id!r}")
     return parse_hyperparams(algo, data[env_id], source=str(file))
 
@@ -467,6 +465,13 @@ class TrainConfig:
                 raise ConfigError(f"unknown {name} {value!r}; known: {', '.join(list_routes())},"
                                   f" {RANDOM_ROUTE!r} (every episode a road of its own) or a "
                                   ".json route file")
+        if not isinstance(self.out, str) or not self.out.strip():
+            raise ConfigError(f"out={self.out!r}: expected the path of a run folder (a "
+                              "non-empty string)")
+        for name in ("env_kwargs", "hyperparams_overrides"):
+            if not isinstance(getattr(self, name), Mapping):
+                raise ConfigError(f"{name}={getattr(self, name)!r}: expected a mapping of "
+                                  "names to values")
         if self.vec_env not in VEC_ENV_KINDS:
             raise ConfigError(f"vec_env={self.vec_env!r}: expected one of {list(VEC_ENV_KINDS)}")
         for name in ("route", "eval_route"):
@@ -551,6 +556,26 @@ def merged(base: Mapping[str, Any], changes: Mapping[str, Any]) -> dict[str, Any
     return out
 
 
+#: SB3 arguments that count something and must be integers >= 1 (>= 0 for learning_starts).
+_COUNTS = {"n_steps": 1, "batch_size": 1, "n_epochs": 1, "buffer_size": 1, "gradient_steps": 1,
+           "learning_starts": 0, "target_update_interval": 1, "policy_delay": 1}
+#: SB3 arguments that are fractions in (0, 1].
+_FRACTIONS = ("gamma", "gae_lambda", "tau")
+
+
+def check_algo_kwargs(hp: Hyperparams, source: str = "hyperparams") -> None:
+    """Refuse hyperparameter values SB3 would refuse late or with a bare AssertionError
+    (TypeError or ValueError naming the key and the value)."""
+    for key, value in hp.algo_kwargs.items():
+        name = f"{source}: {key}"
+        if key in _COUNTS and not (key == "gradient_steps" and value == -1):
+            integer(name, value, ge=_COUNTS[key])
+        elif key in _FRACTIONS:
+            number(name, value, gt=0.0, le=1.0)
+        elif key == "learning_rate" and not isinstance(value, str):
+            number(name, value, gt=0.0)
+
+
 def check_residual_base(cfg: TrainConfig, hp: Hyperparams) -> None:
     """ConfigError where the run's residual base cannot drive its env: the planner plans
     torque actions on one lap, and one road for all of a vector env's cars."""
@@ -566,6 +591,26 @@ def check_residual_base(cfg: TrainConfig, hp: Hyperparams) -> None:
         raise ConfigError(f"residual controller 'planner': it plans torque actions on one lap, "
                           f"and the run has action_mode={env.action_mode.value!r}, "
                           f"laps={env.laps}; {hint}")
+
+
+def check_run(cfg: TrainConfig) -> Hyperparams:
+    """Everything about a run that can be checked without building it, as ConfigErrors: the
+    hyperparameters (file, overrides and the values SB3 would refuse), the residual's base
+    and the teacher, each against the env the run trains on. Returns the hyperparameters.
+    ``train.py``, :func:`agents.training.train` and the sweeps' pre-check all call it."""
+    hp = cfg.hyperparams()
+    try:
+        check_algo_kwargs(hp)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(str(exc)) from None
+    check_residual_base(cfg, hp)
+    if cfg.teacher is not None:
+        env = make_config(route=concrete_route(cfg.route), **run_env_kwargs(cfg, hp))
+        try:
+            check_teacher(cfg.teacher, env)
+        except TeacherError as exc:
+            raise ConfigError(str(exc)) from None
+    return hp
 
 
 def run_env_kwargs(cfg: TrainConfig, hp: Hyperparams) -> dict[str, Any]:

@@ -58,7 +58,7 @@ from tyrewear_gym.checks import check_fields, field, integer, number
 from tyrewear_gym.drivers import CruiseController, EcoController
 from tyrewear_gym.envs import EnvConfig
 
-from .optimum import FrontUnavailable, Planner, reward_time_weight
+from .optimum import FrontUnavailable, Planner, reward_time_weight, unplannable
 from .vec_env import BatchedVecEnv
 from .wrappers import (
     SteeringGain,
@@ -164,18 +164,32 @@ def optimum_speed_time_weight(config: EnvConfig) -> float:
         raise TeacherError(f"the optimum teacher: {exc}") from None
 
 
+def check_teacher(name: str, config: EnvConfig) -> None:
+    """Raise :class:`TeacherError` unless the teacher ``name`` can drive the env ``config``:
+    every teacher drives torque actions, and the optimum needs wear priced and one lap to
+    plan. Cheap (nothing is solved or driven), so runs and sweeps check it before they start."""
+    if name not in TEACHERS:
+        raise TeacherError(f"teacher={name!r}: expected one of {list(TEACHERS)}")
+    if config.action_mode.value != "torque":
+        raise TeacherError(f"teacher={name!r} with action_mode={config.action_mode.value!r}: "
+                           "the teachers drive torque actions only; expected "
+                           "action_mode='torque'")
+    if name == "optimum":
+        optimum_speed_time_weight(config)  # wear must be priced
+        problem = unplannable(config.action_mode.value, config.laps)
+        if problem is not None:
+            raise TeacherError(f"the optimum teacher: {problem}; expected laps=1")
+
+
 def make_teacher(name: str, config: EnvConfig) -> Policy:
     """The teacher ``name`` as a function from unscaled-to-the-env observations ``(n, OBS_SIZE)``
     to actions ``(n, 2)`` in [-1, 1]."""
-    if config.action_mode.value != "torque":
-        raise TeacherError(f"action_mode={config.action_mode.value!r}: the teachers drive "
-                           "torque actions only")
+    check_teacher(name, config)
     if name == "cruise":
         controller = CruiseController()
     elif name == "eco":
         controller = EcoController()
     elif name == "optimum":
-        optimum_speed_time_weight(config)  # wear must be priced
         controller = Planner()
         try:
             controller.plan_batch(config)

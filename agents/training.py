@@ -17,7 +17,6 @@ import dataclasses
 import json
 import platform
 import re
-import shutil
 import sys
 from collections.abc import Sequence
 from datetime import datetime, timezone
@@ -39,8 +38,15 @@ from stable_baselines3.common.callbacks import (
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 import tyrewear_gym
-from tyrewear_gym.checks import integer, number
+from tyrewear_gym.checks import integer
 from tyrewear_gym.envs import LAYOUT, OBS_SIZE, make_config
+from tyrewear_gym.outputs import (
+    OutputFolderError,
+    check_output_folder,
+    check_replaceable,
+    clear_folder,
+    foreign_entries,
+)
 
 from .artefact import embed, model_timesteps
 from .config import (
@@ -50,7 +56,7 @@ from .config import (
     Hyperparams,
     TrainConfig,
     algo_arguments,
-    check_residual_base,
+    check_run,
     parse_hyperparams,
     run_env_kwargs,
 )
@@ -70,7 +76,13 @@ CHECKPOINT_DIR = "checkpoints"
 CHECKPOINT_PREFIX = "rl_model"
 #: Seed offset of the evaluation env, so it never replays a training episode's seed.
 EVAL_SEED_OFFSET = 10_000
+EVAL_DIR = "eval"
+TENSORBOARD_DIR = "tb"
 _CHECKPOINT = re.compile(rf"^{CHECKPOINT_PREFIX}_(\d+)_steps\.zip$")
+#: Every entry a run writes into its folder: all that ``--force`` may remove, and only from a
+#: folder that holds ``CONFIG_FILE``.
+RUN_ENTRIES = (CONFIG_FILE, TEACHER_FILE, MODEL_FILE, VECNORMALIZE_FILE, BEST_MODEL_FILE,
+               BEST_VECNORMALIZE_FILE, CHECKPOINT_DIR, EVAL_DIR, TENSORBOARD_DIR)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -210,28 +222,38 @@ def read_run_config(run_dir: str | Path) -> tuple[TrainConfig, dict[str, Any]]:
 
 
 def check_run_dir(out: str | Path, force: bool) -> Path:
-    """Raise ConfigError unless ``out`` can become a run folder: not a file nor below one,
-    and empty or absent unless ``force``. Changes nothing."""
-    run_dir = Path(out)
-    if run_dir.exists() and not run_dir.is_dir():
-        raise ConfigError(f"--out {run_dir}: exists and is not a folder")
-    below_file = next((p for p in run_dir.parents if p.exists() and not p.is_dir()), None)
-    if below_file is not None:
-        raise ConfigError(f"--out {run_dir}: {below_file} is a file, not a folder")
-    if run_dir.exists() and any(run_dir.iterdir()) and not force:
-        hint = (f"pass --resume {run_dir} to continue it or --force to overwrite it"
-                if checkpoints(run_dir) else "pass --force to overwrite it (it has no "
-                "checkpoint to resume)")
-        raise ConfigError(f"output folder {run_dir} exists; {hint}")
-    return run_dir
+    """Raise ConfigError unless ``out`` can become a run folder: a path that can be written
+    (:func:`tyrewear_gym.outputs.check_output_folder`), empty or absent unless ``force``, and
+    with ``force`` a run folder of this project holding nothing else
+    (:func:`tyrewear_gym.outputs.check_replaceable`). Changes nothing."""
+    try:
+        run_dir = check_output_folder(out)
+        if not (run_dir.exists() and any(run_dir.iterdir())):
+            return run_dir
+        if force:
+            return check_replaceable(run_dir, CONFIG_FILE, RUN_ENTRIES)
+    except OutputFolderError as exc:
+        raise ConfigError(str(exc)) from None
+    if not (run_dir / CONFIG_FILE).is_file():
+        raise ConfigError(f"--out {run_dir}: exists and is not a run folder of this project "
+                          f"(no {CONFIG_FILE}); choose another --out")
+    foreign = foreign_entries(run_dir, RUN_ENTRIES)
+    if foreign:
+        raise ConfigError(f"--out {run_dir}: a run folder that also holds files this project "
+                          f"did not write ({', '.join(foreign[:5])}); choose another --out")
+    hint = (f"pass --resume {run_dir} to continue it or --force to replace it"
+            if checkpoints(run_dir) else "pass --force to replace it (it has no checkpoint "
+            "to resume)")
+    raise ConfigError(f"output folder {run_dir} exists; {hint}")
 
 
 def prepare_run_dir(out: str | Path, force: bool) -> Path:
-    """Create ``out``; an existing non-empty one needs ``force`` (which empties it)."""
+    """Create ``out``; an existing run folder needs ``force``, which removes the entries an
+    earlier run wrote (:data:`RUN_ENTRIES`) and nothing else."""
     run_dir = check_run_dir(out, force)
     try:
-        if run_dir.exists() and any(run_dir.iterdir()):
-            shutil.rmtree(run_dir)
+        if run_dir.exists():
+            clear_folder(run_dir, RUN_ENTRIES)
         run_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ConfigError(f"--out {run_dir}: {exc.strerror or exc}") from None
@@ -269,14 +291,14 @@ def _callbacks(cfg: TrainConfig, hp: Hyperparams, run_dir: Path, n_envs: int,
     evaluation = EvalCallback(
         eval_env, n_eval_episodes=cfg.eval_episodes,
         eval_freq=max(cfg.eval_freq // n_envs, 1), best_model_save_path=str(run_dir),
-        log_path=str(run_dir / "eval"), deterministic=True, callback_on_new_best=on_best,
+        log_path=str(run_dir / EVAL_DIR), deterministic=True, callback_on_new_best=on_best,
         verbose=0)
     return CallbackList([TyreMetricsCallback(), checkpoint, evaluation, *extra]), eval_env
 
 
 def _restore_best(callbacks: CallbackList, run_dir: Path) -> None:
     """A resumed EvalCallback keeps the best model unless a new evaluation beats it."""
-    log = run_dir / "eval" / "evaluations.npz"
+    log = run_dir / EVAL_DIR / "evaluations.npz"
     if not log.is_file():
         return
     with np.load(log) as data:
@@ -302,37 +324,18 @@ def _save_final(model: BaseAlgorithm, run_dir: Path) -> Path:
     return path
 
 
-#: SB3 arguments that count something and must be integers >= 1 (>= 0 for learning_starts).
-_COUNTS = {"n_steps": 1, "batch_size": 1, "n_epochs": 1, "buffer_size": 1, "gradient_steps": 1,
-           "learning_starts": 0, "target_update_interval": 1, "policy_delay": 1}
-#: SB3 arguments that are fractions in (0, 1].
-_FRACTIONS = ("gamma", "gae_lambda", "tau")
-
-
-def check_algo_kwargs(hp: Hyperparams, source: str = "hyperparams") -> None:
-    """Refuse hyperparameter values SB3 would refuse late or with a bare AssertionError."""
-    for key, value in hp.algo_kwargs.items():
-        name = f"{source}: {key}"
-        if key in _COUNTS and not (key == "gradient_steps" and value == -1):
-            integer(name, value, ge=_COUNTS[key])
-        elif key in _FRACTIONS:
-            number(name, value, gt=0.0, le=1.0)
-        elif key == "learning_rate" and not isinstance(value, str):
-            number(name, value, gt=0.0)
-
-
 def build_model(cfg: TrainConfig, hp: Hyperparams, run_dir: Path) -> BaseAlgorithm:
     """The algorithm on its training env; every refused hyperparameter is a ConfigError
     naming it (nothing is written: SB3 creates its log folders only when learning)."""
     try:
-        check_algo_kwargs(hp)
         arguments = algo_arguments(hp)
     except (TypeError, ValueError) as exc:
         raise ConfigError(str(exc)) from None
     env = make_env(cfg, hp, hp.n_envs, cfg.seed)
     try:
         return ALGORITHMS[cfg.algo](hp.policy, env, seed=cfg.seed, device="cpu",
-                                    tensorboard_log=str(run_dir / "tb"), verbose=0, **arguments)
+                                    tensorboard_log=str(run_dir / TENSORBOARD_DIR), verbose=0,
+                                    **arguments)
     except (AssertionError, TypeError, ValueError) as exc:
         env.close()
         text = " ".join(str(exc).split()) or type(exc).__name__
@@ -349,8 +352,7 @@ def train(cfg: TrainConfig, force: bool = False, argv: list[str] | None = None,
 
     Everything is checked, and the model built, before anything is written to the folder.
     """
-    hp = cfg.hyperparams()  # reads and checks the YAML before anything is created
-    check_residual_base(cfg, hp)
+    hp = check_run(cfg)  # the YAML, the residual base and the teacher, before anything is made
     check_run_dir(cfg.out, force)
     torch.set_num_threads(cfg.torch_threads)
     model = build_model(cfg, hp, Path(cfg.out))
@@ -416,7 +418,7 @@ def resume(run_dir: str | Path, timesteps: int | None = None,
                 stats = _checkpoint_file(run_dir, "vecnormalize", steps, "pkl")
                 env = VecNormalize.load(str(stats), env.venv)
             model = algo_cls.load(str(path), env=env, device="cpu",
-                                  tensorboard_log=str(run_dir / "tb"))
+                                  tensorboard_log=str(run_dir / TENSORBOARD_DIR))
             if cfg.algo in OFF_POLICY:
                 model.load_replay_buffer(
                     str(_checkpoint_file(run_dir, "replay_buffer", steps, "pkl")))

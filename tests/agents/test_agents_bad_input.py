@@ -34,16 +34,6 @@ def finished_run(tmp_path_factory):
     return out
 
 
-def _one_line_error(capsys, main, argv, message):
-    with pytest.raises(SystemExit) as exc:
-        main(argv)
-    assert exc.value.code == 2
-    err = capsys.readouterr().err
-    assert message in err and "Traceback" not in err, err
-    assert err.count("\n") == 1, err
-    return err
-
-
 # --- 3. a model carries what evaluation needs -------------------------------------------------
 def test_every_saved_model_carries_its_config_and_statistics(finished_run):
     for path in [finished_run / "model.zip", finished_run / "best_model.zip",
@@ -92,18 +82,18 @@ def test_a_model_without_its_statistics_is_refused_by_name(finished_run, tmp_pat
     ("n_steps=0", "n_steps=0"), ("batch_size=-1", "batch_size=-1"),
     ("learning_rate=abc", "abc"), ("gamma=1.5", "gamma=1.5"), ("n_epochs=true", "n_epochs"),
 ])
-def test_bad_hyperparameters_write_nothing(capsys, tmp_path, override, message):
+def test_bad_hyperparameters_write_nothing(one_line_error, tmp_path, override, message):
     out = tmp_path / "run"
-    _one_line_error(capsys, train_main, ["--route", "straight", "--out", str(out),
+    one_line_error(train_main, ["--route", "straight", "--out", str(out),
                                          "--hyperparams", override], message)
     assert not out.exists()
 
 
-def test_a_folder_without_checkpoints_does_not_suggest_resume(capsys, tmp_path):
+def test_a_folder_without_checkpoints_does_not_suggest_resume(one_line_error, tmp_path):
     out = tmp_path / "run"
     out.mkdir()
     (out / "config.yaml").write_text("{}")
-    err = _one_line_error(capsys, train_main, ["--out", str(out)], "--force")
+    err = one_line_error(train_main, ["--out", str(out)], "--force")
     assert "--resume" not in err
 
 
@@ -115,27 +105,27 @@ def test_a_folder_without_checkpoints_does_not_suggest_resume(capsys, tmp_path):
     (["--hyperparams", "n_epochs=3"], "--hyperparams"), (["--force"], "--force"),
     (["--seed", "9"], "--seed 9"), (["--teacher", "eco"], "--teacher eco differs"),
 ])
-def test_resume_refuses_conflicting_flags(capsys, finished_run, flags, message):
+def test_resume_refuses_conflicting_flags(one_line_error, finished_run, flags, message):
     before = (finished_run / "model.zip").read_bytes()
-    _one_line_error(capsys, train_main, ["--resume", str(finished_run), *flags], message)
+    one_line_error(train_main, ["--resume", str(finished_run), *flags], message)
     assert (finished_run / "model.zip").read_bytes() == before
 
 
-def test_resume_of_a_finished_run_keeps_its_model(capsys, finished_run):
+def test_resume_of_a_finished_run_keeps_its_model(one_line_error, finished_run):
     before = (finished_run / "model.zip").read_bytes()
-    _one_line_error(capsys, train_main, ["--resume", str(finished_run), "--algo", "ppo",
+    one_line_error(train_main, ["--resume", str(finished_run), "--algo", "ppo",
                                          "--env-kwargs", "time_limit=3.0"], "finished")
-    _one_line_error(capsys, train_main, ["--resume", str(finished_run), "--timesteps",
+    one_line_error(train_main, ["--resume", str(finished_run), "--timesteps",
                                          str(STEPS)], f"holds {STEPS} steps")
     assert (finished_run / "model.zip").read_bytes() == before
 
 
 # --- 10. one line, no traceback ---------------------------------------------------------------
-def test_train_out_is_a_file(capsys, tmp_path):
+def test_train_out_is_a_file(one_line_error, tmp_path):
     existing = tmp_path / "file"
     existing.write_text("x")
-    _one_line_error(capsys, train_main, ["--out", str(existing)], "not a folder")
-    _one_line_error(capsys, train_main, ["--out", str(existing / "sub")], "is a file")
+    one_line_error(train_main, ["--out", str(existing)], "not a folder")
+    one_line_error(train_main, ["--out", str(existing / "sub")], "is a file")
     assert existing.read_text() == "x"
 
 
@@ -143,17 +133,17 @@ def test_train_out_is_a_file(capsys, tmp_path):
     (["--env-kwargs", "foo=1"], "foo"), (["--env-kwargs", "route=city"], "--route"),
     (["--env-kwargs", "time_limit=abc"], "time_limit='abc'"), (["--seed", "-1"], "--seed -1"),
 ])
-def test_evaluate_bad_flags(capsys, tmp_path, argv, message):
+def test_evaluate_bad_flags(one_line_error, tmp_path, argv, message):
     out = tmp_path / "results"
-    _one_line_error(capsys, evaluate_main, ["--agents", "cruise", "--out", str(out), *argv],
+    one_line_error(evaluate_main, ["--agents", "cruise", "--out", str(out), *argv],
                     message)
     assert not out.exists()
 
 
-def test_evaluate_out_is_a_file(capsys, tmp_path):
+def test_evaluate_out_is_a_file(one_line_error, tmp_path):
     existing = tmp_path / "file"
     existing.write_text("x")
-    _one_line_error(capsys, evaluate_main, ["--agents", "cruise", "--out", str(existing)],
+    one_line_error(evaluate_main, ["--agents", "cruise", "--out", str(existing)],
                     "not a folder")
 
 
@@ -164,10 +154,10 @@ _TRAIN_INT_FLAGS = {"--timesteps": 1, "--n-envs": 1, "--seed": 0, "--checkpoint-
 @settings(max_examples=40, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.sampled_from(sorted(_TRAIN_INT_FLAGS)), st.data())
-def test_any_bad_integer_flag_fails_in_one_line(capsys, tmp_path, flag, data):
+def test_any_bad_integer_flag_fails_in_one_line(one_line_error, tmp_path, flag, data):
     value = data.draw(st.integers(-10**12, _TRAIN_INT_FLAGS[flag] - 1))
     out = tmp_path / f"run{abs(value)}"
-    _one_line_error(capsys, train_main, [flag, str(value), "--out", str(out)], str(value))
+    one_line_error(train_main, [flag, str(value), "--out", str(out)], str(value))
     assert not out.exists()
 
 
@@ -175,8 +165,8 @@ def test_any_bad_integer_flag_fails_in_one_line(capsys, tmp_path, flag, data):
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.sampled_from(["n_steps", "batch_size", "n_epochs"]),
        st.one_of(st.integers(-10**6, 0), st.just("x"), st.just("1.5"), st.just("[1]")))
-def test_any_bad_count_hyperparameter_fails_in_one_line(capsys, tmp_path, key, value):
+def test_any_bad_count_hyperparameter_fails_in_one_line(one_line_error, tmp_path, key, value):
     out = tmp_path / "run"
-    _one_line_error(capsys, train_main, ["--route", "straight", "--out", str(out),
+    one_line_error(train_main, ["--route", "straight", "--out", str(out),
                                          "--hyperparams", f"{key}={value}"], key)
     assert not out.exists()

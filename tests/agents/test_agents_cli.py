@@ -46,6 +46,7 @@ def test_bad_flags_fail_before_training(capsys, tmp_path, argv, message):
 def test_existing_output_folder_needs_resume_or_force(capsys, tmp_path):
     out = tmp_path / "run"
     out.mkdir()
+    (out / "config.yaml").write_text("{}")
     (out / "model.zip").write_text("an earlier run")
     _fails(capsys, ["--out", str(out)], "--force")
     (out / "checkpoints").mkdir()

@@ -20,6 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from ..outputs import OutputFolderError, check_output_folder
+
 Row = Mapping[str, Any]
 
 #: Resolution of every figure, dots per inch.
@@ -104,9 +106,12 @@ def new_figure(size_in: tuple[float, float], dpi: int = FIGURE_DPI):
 
 
 def out_dir_problem(path: Path) -> str | None:
-    """Why ``path`` cannot be an output folder (it exists and is not a folder), or None."""
-    if path.exists() and not path.is_dir():
-        return f"--out {str(path)!r} exists and is not a folder"
+    """Why ``path`` cannot be an output folder (empty, a file or below one, or not writable:
+    :func:`tyrewear_gym.outputs.check_output_folder`), or None. Creates nothing."""
+    try:
+        check_output_folder(path)
+    except OutputFolderError as exc:
+        return str(exc)
     return None
 
 
@@ -123,11 +128,15 @@ def study_parser(prog: str, description: str, out_default: Path | None = None,
 
 
 def prepare_out(parser: argparse.ArgumentParser, out: Path) -> Path:
-    """``out`` made (with its parents) if missing; a parser error if it is not a folder."""
+    """``out`` made (with its parents) if missing; a parser error, before any work, if it
+    cannot be an output folder (:func:`out_dir_problem`)."""
     problem = out_dir_problem(out)
     if problem is not None:
         parser.error(problem)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        parser.error(f"--out {str(out)!r}: {exc.strerror or exc}")
     return out
 
 
