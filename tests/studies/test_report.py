@@ -73,6 +73,32 @@ def test_out_folder_is_made_and_a_file_refused(tmp_path, capsys):
     assert parser.parse_args([]).out == tmp_path / "default"
 
 
+@pytest.mark.parametrize("study", ["validation.output", "speed_profile.report", "thesis.report"])
+def test_a_study_refuses_an_unwritable_out_before_any_work(tmp_path, capsys, monkeypatch,
+                                                           study):
+    """Issue 29, item 12: a folder that cannot be written is refused at once, not after the
+    study has run. The tests may run as root, whom permission bits do not stop: the write
+    probe fails as a read-only folder or mount makes it fail."""
+    import importlib
+
+    from tyrewear_gym import outputs
+
+    def refuse(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(outputs.tempfile, "mkstemp", refuse)
+    module = importlib.import_module(f"tyrewear_gym.studies.{study}")
+    argv = ["--out", str(tmp_path / "out")]
+    if study.startswith("speed_profile"):
+        argv += ["--route", "straight"]
+    with pytest.raises(SystemExit) as exc:
+        module.main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "cannot be written (Permission denied)" in err
+    assert not (tmp_path / "out").exists()
+
+
 def _calls(path: Path) -> set[str]:
     """Dotted names of every call and import in ``path``."""
     names = set()
