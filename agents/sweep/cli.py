@@ -1,18 +1,24 @@
 """Command line of ``sweep.py`` (thin: parsing, then :func:`agents.sweep.runner.run_sweep`).
 
-Without Ray Tune installed it exits with status 1 and one line naming the install command;
-the sweep file is parsed and every combination of its discrete values checked before Ray
-starts, so a typo fails in a second.
+Without Ray Tune installed it exits with status 1 and one line naming the install command.
+Everything that can be checked is checked before Ray starts, and each failure is one line and
+status 2: the sweep file and every combination of its values, --out, the flags that cannot go
+with --resume, the cluster's address (it must answer within seconds) and the resources a trial
+asks for against those Ray has.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from agents.config import ConfigError
+
 from . import ray_missing
+from .space import AshaConfig, SweepSpec, load_sweep
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -39,6 +45,19 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def resume_conflicts(args: argparse.Namespace, spec: SweepSpec) -> list[str]:
+    """The flags given with ``--resume`` that the resumed sweep cannot follow: it continues
+    as ``sweep.yml`` has it, in its own folder (as train.py refuses such flags)."""
+    conflicts = []
+    if args.asha and spec.asha is None:
+        conflicts.append("--asha cannot go with --resume: the sweep was started without early "
+                         "stopping, and Tune resumes it as it was started")
+    if args.out is not None and Path(args.out).resolve() != Path(args.resume).resolve():
+        conflicts.append(f"--out {args.out} cannot go with --resume: the sweep continues in "
+                         f"its own folder, {args.resume}")
+    return conflicts
+
+
 def sweep_main(argv: Sequence[str] | None = None) -> int:
     """``sweep.py``: returns the exit status (1 without Ray, 2 on a configuration error)."""
     parser = _parser()
@@ -47,12 +66,7 @@ def sweep_main(argv: Sequence[str] | None = None) -> int:
     if missing:
         print(missing, file=sys.stderr)
         return 1
-    import dataclasses
-
-    from agents.config import ConfigError
-
-    from .runner import run_sweep
-    from .space import AshaConfig, load_sweep
+    from .runner import load_sweep_folder, run_sweep
 
     if (args.sweep is None) == (args.resume is None):
         parser.error("give a sweep file, or --resume SWEEP_DIR")
@@ -64,6 +78,10 @@ def sweep_main(argv: Sequence[str] | None = None) -> int:
             spec = load_sweep(args.sweep)
             if args.asha and spec.asha is None:
                 spec = dataclasses.replace(spec, asha=AshaConfig())
+        else:
+            conflicts = resume_conflicts(args, load_sweep_folder(args.resume.resolve()))
+            if conflicts:
+                parser.error("; ".join(conflicts))
         out = args.resume or args.out or Path("runs") / f"sweep_{args.sweep.stem}"
         result = run_sweep(spec, out, resume=args.resume is not None, address=args.address,
                            num_cpus=args.num_cpus, verbose=0 if args.quiet else 1)
@@ -80,4 +98,4 @@ def sweep_main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-__all__ = ["sweep_main"]
+__all__ = ["resume_conflicts", "sweep_main"]

@@ -14,6 +14,7 @@ from typing import Any
 import yaml
 
 import tyrewear_gym
+from agents.config import run_env_kwargs
 
 from .space import METRICS, PROGRESS_KEYS, SweepSpec, plain
 
@@ -95,11 +96,16 @@ def write_best(spec: SweepSpec, best: TrialRow, out: str | Path, name: str) -> t
     best_path = out / BEST_CONFIG
     best_path.write_text(header + yaml.safe_dump(plain(cfg.to_dict()), sort_keys=False))
     hp = cfg.hyperparams()
+    # The env the trial trained on: the file's env_kwargs under the trial's own (a searched
+    # reward weight among them); without them the zoo would train another setup.
+    hp = dataclasses.replace(hp, env_kwargs=run_env_kwargs(cfg, hp))
     if cfg.timesteps is not None:  # the budget the trial had, not the file's default
         hp = dataclasses.replace(hp, n_timesteps=cfg.timesteps)
     zoo_path = out / BEST_HYPERPARAMS
-    zoo_path.write_text(f"# {cfg.algo.upper()} hyperparameters of {best.trial_id} "
-                        "(rl-baselines3-zoo layout)\n" + yaml.safe_dump(
-                            {tyrewear_gym.ENV_ID: plain(hp.to_zoo_dict())}, sort_keys=False))
+    zoo_path.write_text(
+        f"# {cfg.algo.upper()} hyperparameters of {best.trial_id} (rl-baselines3-zoo layout)\n"
+        f"# Route: {cfg.route} (the run's, not an env_kwargs key here; give it to the zoo "
+        f"with --env-kwargs route:{cfg.route!r})\n"
+        + yaml.safe_dump({tyrewear_gym.ENV_ID: plain(hp.to_zoo_dict())}, sort_keys=False))
     return best_path, zoo_path
 

@@ -25,24 +25,28 @@ A key of ``space`` is a :class:`~agents.config.TrainConfig` field (``algo``, ``s
 Its value is ``{grid: [...]}`` (every value, crossed with the other grids: a grid search),
 ``{choice: [...]}``, ``{uniform: [low, high]}``, ``{loguniform: [low, high]}`` or
 ``{randint: [low, high]}`` (high excluded), each drawn ``num_samples`` times (a random
-search), or any other value, fixed. Every combination of the discrete values is checked as a
-full training configuration before Ray starts, so a typo fails in a second.
+search), or any other value, fixed; a one-key mapping whose key is close to one of these
+names (``log_uniform``) is refused as a typo rather than taken as a fixed value. Every
+combination of the discrete values (and both ends of each range) is checked as train.py checks
+a run (:func:`agents.config.check_run`) before Ray starts, so a bad value fails in a second,
+not in every trial. Relative file paths (a .json route, a hyperparameter file), under ``train``
+or ``space``, are made absolute: each trial runs in a working directory of its own.
 """
 
 from __future__ import annotations
 
 import copy
 import dataclasses
+import difflib
 import itertools
 import math
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 import tyrewear_gym
-from agents.config import ALGORITHMS, ConfigError, TrainConfig
+from agents.config import ALGORITHMS, ConfigError, TrainConfig, check_run
+from agents.yaml_io import read_yaml
 
 #: The metrics each trial reports to Tune, with their units: means over the latest finished
 #: training episodes (:class:`agents.sweep.trial.TuneReportCallback`).
@@ -67,6 +71,15 @@ _RESERVED = ("out", "progress_bar", "hyperparams_overrides")
 _MAX_CHECKED = 512
 #: Default env steps between two reports of a trial (all cars together).
 DEFAULT_REPORT_FREQ = 10_000
+#: Keys whose values are file paths (a .json route, a hyperparameter file): made absolute,
+#: since each trial runs in a working directory of its own.
+_PATH_KEYS = ("route", "eval_route", "hyperparams_file")
+#: Keys that set a trial's budget (its ``timesteps``, or its hyperparameters' n_timesteps).
+_BUDGET_KEYS = ("timesteps", "algo", "residual", "hyperparams_file", "hyperparams.n_timesteps")
+#: How close (difflib's ratio) a one-key mapping's key must be to a distribution's name to be
+#: taken as a misspelt distribution rather than a fixed mapping: "log_uniform" and "Grid"
+#: are (0.95, 1.0); the env's own keys, such as "wear" or "time", are far below.
+_MISSPELT_CUTOFF = 0.75
 _TRAIN_FIELDS = tuple(f.name for f in dataclasses.fields(TrainConfig))
 
 
@@ -101,8 +114,29 @@ class Param:
         return [low, high - 1] if self.kind == "randint" else [low, high]
 
 
+def _misspelt_distribution(value: Any) -> str | None:
+    """The distribution name a one-key mapping's key is close to (``log_uniform``:
+    ``loguniform``), or None. Without this, a typo is silently a fixed value: the whole sweep
+    trains one setting, or fails inside Ray."""
+    if not (isinstance(value, Mapping) and len(value) == 1):
+        return None
+    key = next(iter(value))
+    if not isinstance(key, str) or key in DISTRIBUTIONS:
+        return None
+    close = difflib.get_close_matches(key.lower(), list(DISTRIBUTIONS), n=1,
+                                      cutoff=_MISSPELT_CUTOFF)
+    return close[0] if close else None
+
+
 def parse_param(key: str, value: Any, source: str) -> Param:
-    """A :class:`Param` from the YAML value of ``space[key]``."""
+    """A :class:`Param` from the YAML value of ``space[key]``; a one-key mapping whose key is
+    close to a distribution's name is refused as a misspelling."""
+    close = _misspelt_distribution(value)
+    if close is not None:
+        wrong = next(iter(value))
+        raise ConfigError(f"{source}: space.{key}: {wrong!r} is not a distribution; expected "
+                          f"{close!r} ({', '.join(DISTRIBUTIONS)}), or write a fixed mapping "
+                          "under train")
     if not (isinstance(value, Mapping) and len(value) == 1
             and next(iter(value)) in DISTRIBUTIONS):
         return Param("fixed", (value,))
@@ -185,12 +219,15 @@ class SweepSpec:
         """The :class:`TrainConfig` of one trial: the shared fields, the algorithm's
         hyperparameter overrides, then the trial's ``values`` (dotted keys)."""
         data = copy.deepcopy(self.train)
-        nested: dict[str, dict[str, Any]] = {"env_kwargs": data.pop("env_kwargs", {}),
-                                             "hyperparams": {}}
+        env_kwargs = data.pop("env_kwargs", {})
+        if not isinstance(env_kwargs, Mapping):
+            raise ConfigError(f"train.env_kwargs={env_kwargs!r}: expected a mapping of "
+                              "TyreWear-v0 arguments")
+        nested: dict[str, dict[str, Any]] = {"env_kwargs": dict(env_kwargs), "hyperparams": {}}
         for key, value in plain(dict(values)).items():
             head, _, rest = key.partition(".")
             if head in NESTED:
-                _set_path(nested[head], rest.split("."), copy.deepcopy(value))
+                _set_path(nested[head], rest.split("."), copy.deepcopy(value), key)
             else:
                 data[key] = value
         algo = data.get("algo", TrainConfig.algo)
@@ -198,6 +235,26 @@ class SweepSpec:
         return TrainConfig.from_dict({**data, "env_kwargs": nested["env_kwargs"],
                                       "hyperparams_overrides": overrides, "out": str(out),
                                       "progress_bar": False}, source="sweep trial")
+
+    def trial_budget(self, values: Mapping[str, Any]) -> int:
+        """The env steps the trial of ``values`` trains: its ``timesteps``, else its
+        hyperparameters' ``n_timesteps`` (searched ``timesteps`` or ``algo`` change it)."""
+        cfg = self.trial_config(values, out="unused")
+        return cfg.timesteps or cfg.hyperparams().n_timesteps
+
+    def max_budget(self) -> int:
+        """The largest budget any trial can have (ASHA's ``max_t``): every checked value of
+        the keys that set a budget, the other keys at their first checked value."""
+        base = next(self.checked_combinations(), {})
+        keys = [k for k in self.space if k in _BUDGET_KEYS]
+        values = [self.space[k].checked_values() for k in keys]
+        budgets = []
+        for combo in itertools.product(*values):
+            try:
+                budgets.append(self.trial_budget({**base, **dict(zip(keys, combo))}))
+            except ConfigError:  # a crossing no trial has (base's other values refuse it)
+                continue
+        return max(budgets or [self.trial_budget(v) for v in self.checked_combinations()])
 
     def checked_combinations(self) -> Iterator[dict[str, Any]]:
         """Up to :data:`_MAX_CHECKED` combinations of the values to check."""
@@ -207,13 +264,29 @@ class SweepSpec:
             yield dict(zip(keys, combo))
 
     def check(self) -> None:
-        """Builds and validates the training configuration (and hyperparameters) of every
-        checked combination; raises :class:`ConfigError` naming the first bad one."""
+        """Validates every checked combination as train.py validates a run
+        (:func:`agents.config.check_run`: the configuration, the hyperparameters and the values
+        SB3 would refuse, the residual's base, the teacher) and the early stopping against the
+        budgets; raises :class:`ConfigError` naming the first bad one. Without this, a bad
+        value fails only inside Ray, in every trial, seconds into the sweep."""
         for values in self.checked_combinations():
             try:
-                self.trial_config(values, out="unused").hyperparams()
+                check_run(self.trial_config(values, out="unused"))
             except ConfigError as exc:
                 raise ConfigError(f"trial {values}: {exc}") from None
+        self.check_asha()
+
+    def check_asha(self) -> None:
+        """ConfigError if ASHA's grace period is past every trial's budget (Ray would refuse
+        it with an AssertionError; no trial could ever be stopped)."""
+        if self.asha is None:
+            return
+        top = self.max_budget()
+        if self.asha.grace_period > top:
+            raise ConfigError(f"early_stopping.asha.grace_period={self.asha.grace_period}: "
+                              f"expected at most the largest trial budget, {top} env steps "
+                              f"(--asha alone uses {AshaConfig.grace_period}; set "
+                              "early_stopping: {asha: {grace_period: N}} in the sweep file)")
 
     def n_trials(self) -> int:
         """Trials Tune will run: the grid's size times ``num_samples``."""
@@ -232,9 +305,17 @@ def plain(value: Any) -> Any:
     return value
 
 
-def _set_path(node: dict[str, Any], path: list[str], value: Any) -> None:
-    for part in path[:-1]:
-        node = node.setdefault(part, {})
+def _set_path(node: dict[str, Any], path: list[str], value: Any, key: str) -> None:
+    """Set ``value`` at ``path`` inside ``node``; ConfigError if a value on the way (set by
+    ``train`` or by a shorter searched key) is not a mapping to set it in."""
+    head = key.split(".")[0]
+    for i, part in enumerate(path[:-1]):
+        child = node.setdefault(part, {})
+        if not isinstance(child, dict):
+            where = ".".join([head, *path[:i + 1]])
+            raise ConfigError(f"space.{key}: {where} is {child!r}, not a mapping; expected "
+                              f"a mapping to set {path[i + 1]!r} in")
+        node = child
     node[path[-1]] = value
 
 
@@ -247,16 +328,27 @@ def _merge(base: dict[str, Any], changes: Mapping[str, Any]) -> dict[str, Any]:
     return base
 
 
+def _absolute_path(key: str, value: Any, base: Path) -> Any:
+    """``value`` of ``key`` made absolute if it is a relative file path (a .json route, a
+    hyperparameter file): trials run in their own working directories."""
+    if key in _PATH_KEYS and isinstance(value, str) and value and (
+            key == "hyperparams_file" or value.endswith(".json")):
+        path = Path(value)
+        return str(path if path.is_absolute() else (base / path).resolve())
+    return value
+
+
 def _absolute_paths(train: dict[str, Any], base: Path) -> dict[str, Any]:
-    """Relative file paths (a .json route, a hyperparameter file) made absolute: trials run in
-    their own working directories."""
-    out = dict(train)
-    for key in ("route", "eval_route", "hyperparams_file"):
-        value = out.get(key)
-        if isinstance(value, str) and (key == "hyperparams_file" or value.endswith(".json")):
-            path = Path(value)
-            out[key] = str(path if path.is_absolute() else (base / path).resolve())
-    return out
+    """The ``train`` section with its relative file paths made absolute."""
+    return {key: _absolute_path(key, value, base) for key, value in train.items()}
+
+
+def _absolute_param(key: str, param: Param, base: Path) -> Param:
+    """A searched route or hyperparameter file with its relative paths made absolute (the
+    ranges of continuous distributions hold no paths)."""
+    if key not in _PATH_KEYS or param.kind not in ("fixed", *_DISCRETE):
+        return param
+    return Param(param.kind, tuple(_absolute_path(key, v, base) for v in param.args))
 
 
 def parse_sweep(entry: Mapping[str, Any], source: str = "<sweep>",
@@ -264,28 +356,34 @@ def parse_sweep(entry: Mapping[str, Any], source: str = "<sweep>",
     """A checked :class:`SweepSpec` from the mapping under ``TyreWear-v0``; relative paths in
     ``train`` are taken from ``base``."""
     known = {f.name for f in dataclasses.fields(SweepSpec)} - {"asha"} | {"early_stopping"}
+    if not isinstance(entry, Mapping):
+        raise ConfigError(f"{source}: {tyrewear_gym.ENV_ID}: {_short(entry)}: expected a "
+                          f"mapping of {sorted(known)}")
     unknown = set(entry) - known
     if unknown:
         raise ConfigError(f"{source}: unknown key(s) {sorted(unknown)}; known: {sorted(known)}")
+    for name in ("train", "hyperparams", "space"):
+        if not isinstance(entry.get(name) or {}, Mapping):
+            raise ConfigError(f"{source}: {name}: {_short(entry[name])}: expected a mapping")
     train = dict(entry.get("train") or {})
     bad = [k for k in train if k in _RESERVED or k not in _TRAIN_FIELDS]
     if bad:
         raise ConfigError(f"{source}: train: {sorted(bad)} cannot be set here; expected "
                           f"TrainConfig fields other than {list(_RESERVED)}")
+    base_dir = Path(base)
     hyperparams = dict(entry.get("hyperparams") or {})
     for algo, overrides in hyperparams.items():
         if algo not in ALGORITHMS or not isinstance(overrides, Mapping):
             raise ConfigError(f"{source}: hyperparams.{algo}: expected a mapping under an "
                               f"algorithm name ({', '.join(ALGORITHMS)})")
     space_in = entry.get("space") or {}
-    if not isinstance(space_in, Mapping):
-        raise ConfigError(f"{source}: space: expected a mapping of dotted keys")
     space = {}
     for key, value in space_in.items():
         _check_key(str(key), source)
-        space[str(key)] = parse_param(str(key), value, source)
+        space[str(key)] = _absolute_param(str(key), parse_param(str(key), value, source),
+                                          base_dir)
     spec = SweepSpec(
-        train=_absolute_paths(train, Path(base)), hyperparams=hyperparams, space=space,
+        train=_absolute_paths(train, base_dir), hyperparams=hyperparams, space=space,
         num_samples=_positive_int(entry.get("num_samples", 1), "num_samples", source),
         metric=_choice(entry.get("metric", "return"), list(METRICS), "metric", source),
         mode=_choice(entry.get("mode", "max"), ["min", "max"], "mode", source),
@@ -295,8 +393,17 @@ def parse_sweep(entry: Mapping[str, Any], source: str = "<sweep>",
                                   source),
         max_concurrent=(None if entry.get("max_concurrent") is None else _positive_int(
             entry["max_concurrent"], "max_concurrent", source)))
-    spec.check()
+    try:
+        spec.check()
+    except ConfigError as exc:
+        raise ConfigError(f"{source}: {exc}") from None
     return spec
+
+
+def _short(value: Any, limit: int = 80) -> str:
+    """``repr(value)``, cut to ``limit`` characters (an error stays one readable line)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 def _positive_int(value: Any, name: str, source: str) -> int:
@@ -337,14 +444,9 @@ def load_sweep(path: str | Path, env_id: str = tyrewear_gym.ENV_ID) -> SweepSpec
     """The sweep of the YAML file ``path`` (its ``env_id`` entry); relative paths inside it
     are taken from the current directory, as train.py takes them."""
     file = Path(path)
-    if not file.is_file():
-        raise ConfigError(f"sweep file {file} does not exist")
-    try:
-        data = yaml.safe_load(file.read_text()) or {}
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{file}: not valid YAML ({exc})") from None
+    data = read_yaml(file, f"sweep file {file}") or {}
     if not isinstance(data, Mapping) or env_id not in data:
-        raise ConfigError(f"{file}: no entry {env_id!r}")
+        raise ConfigError(f"{file}: no entry {env_id!r}; expected the sweep under {env_id}:")
     return parse_sweep(data[env_id] or {}, source=str(file))
 
 

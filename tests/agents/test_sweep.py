@@ -30,16 +30,7 @@ from agents.training import MODEL_FILE
 ray = pytest.importorskip("ray", reason="Ray Tune: pip install -e '.[ray]'")
 
 ROOT = Path(__file__).resolve().parents[2]
-STEPS = 256
-TINY = {
-    "train": {"route": "straight", "timesteps": STEPS, "n_envs": 2,
-              "env_kwargs": {"time_limit": 10.0}, "checkpoint_freq": 128, "eval_freq": STEPS,
-              "eval_episodes": 1},
-    "hyperparams": {"ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 1,
-                            "policy_kwargs": {"net_arch": [8]}}},
-    "space": {"seed": {"grid": [0, 1]}},
-    "metric": "return", "mode": "max", "report_freq": 128,
-}
+from _sweep_spec import STEPS, TINY  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +55,8 @@ def test_two_trial_sweep_writes_the_table_and_a_best_config_train_py_accepts(
     from agents.sweep.runner import run_sweep
 
     out = tmp_path / "sweep"
-    result = run_sweep(parse_sweep(TINY), out, verbose=0)
+    entry = {**TINY, "space": {**TINY["space"], "env_kwargs.reward.wear": {"choice": [0.01]}}}
+    result = run_sweep(parse_sweep(entry), out, verbose=0)
     rows = _rows(out)
     assert len(rows) == 2 and sorted(r["seed"] for r in rows) == ["0", "1"]
     for r in rows:
@@ -88,25 +80,46 @@ def test_two_trial_sweep_writes_the_table_and_a_best_config_train_py_accepts(
     assert (again / MODEL_FILE).is_file()
     zoo = load_hyperparams("ppo", out / BEST_HYPERPARAMS)
     assert zoo.n_timesteps == STEPS and zoo.algo_kwargs["n_steps"] == 64
+    # The zoo trains the best trial's env: its searched reward weight and the shared kwargs.
+    assert zoo.env_kwargs == {"time_limit": 10.0, "reward": {"wear": 0.01}}
+    assert best["env_kwargs"] == zoo.env_kwargs
 
 
-def _wait_for(path_glob: str, root: Path, proc: subprocess.Popen, timeout: float) -> None:
-    end = time.monotonic() + timeout
+#: A bound on a wait for a sweep's progress, far above what it takes on a loaded machine:
+#: it only keeps a broken sweep from hanging the suite, and asserts nothing about speed.
+WAIT_LIMIT_S = 900
+
+
+def _interruptible(out: Path) -> bool:
+    """One trial has finished and another has written a checkpoint but not its model: an
+    interrupt now finds a trial to resume, whichever trial Ray ran first."""
+    runs = [p for p in (out / "runs").glob("*") if p.is_dir()]
+    done = [p for p in runs if (p / MODEL_FILE).is_file()]
+    started = [p for p in runs if not (p / MODEL_FILE).is_file()
+               and list(p.glob("checkpoints/*_steps.zip"))]
+    return len(done) == 1 and len(started) == 1
+
+
+def _wait_until(ready, proc: subprocess.Popen) -> None:
+    end = time.monotonic() + WAIT_LIMIT_S
     while time.monotonic() < end:
-        if list(root.glob(path_glob)):
+        if ready():
             return
         if proc.poll() is not None:
             raise AssertionError(f"sweep.py ended early:\n{proc.stdout.read()[-3000:]}")
-        time.sleep(0.2)
-    raise AssertionError(f"no {path_glob} after {timeout} s")
+        time.sleep(0.05)
+    raise AssertionError(f"the sweep did not get there in {WAIT_LIMIT_S} s")
 
 
 def test_interrupted_sweep_resumes(local_ray, tmp_path):
     from agents.sweep.runner import run_sweep
 
-    # One trial at a time, and more steps, so that the interrupt finds the second unfinished.
+    # One trial at a time. The interrupt comes once the first has finished and the second has
+    # checkpointed, with most of its budget ahead: it finds the second unfinished however the
+    # machine's load paces the two processes.
+    budget = 8 * STEPS
     entry = {**TINY, "max_concurrent": 1,
-             "train": {**TINY["train"], "timesteps": 4 * STEPS, "eval_freq": 4 * STEPS}}
+             "train": {**TINY["train"], "timesteps": budget, "eval_freq": budget}}
     spec_file = _write(tmp_path / "sweep.yml", entry)
     out = tmp_path / "sweep"
     proc = subprocess.Popen(
@@ -114,47 +127,84 @@ def test_interrupted_sweep_resumes(local_ray, tmp_path):
          "--num-cpus", "1", "--quiet"], cwd=tmp_path, stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
     try:
-        _wait_for(f"runs/*/{MODEL_FILE}", out, proc, timeout=180)
+        _wait_until(lambda: _interruptible(out), proc)
         proc.send_signal(signal.SIGINT)  # Ctrl-C: Tune saves its state and stops
-        proc.wait(timeout=120)
+        proc.wait(timeout=WAIT_LIMIT_S)
     finally:
         if proc.poll() is None:
             proc.kill()
     finished = [p.parent for p in out.glob(f"runs/*/{MODEL_FILE}")]
     assert len(finished) == 1, "the interrupt came after both trials had finished"
     stamp = (finished[0] / MODEL_FILE).stat().st_mtime_ns
-    # A trial the interrupt caught after its first checkpoint continues from it (train would
-    # rewrite its config.yaml; resume keeps it).
+    # The trial the interrupt caught after its first checkpoint continues from it (train
+    # would rewrite its config.yaml; resume keeps it).
     started = {p.parent.parent: (p.parent.parent / "config.yaml").read_text()
                for p in out.glob("runs/*/checkpoints/*_steps.zip")
                if p.parent.parent != finished[0]}
+    assert started, "no unfinished trial had checkpointed"
 
     result = run_sweep(None, out, resume=True, verbose=0)
     rows = _rows(out)
     assert len(rows) == 2 and all(r["status"] == "DONE" for r in rows)
-    assert all(int(r["env_steps"]) >= 4 * STEPS for r in rows)
+    assert all(int(r["env_steps"]) >= budget for r in rows)
     assert (finished[0] / MODEL_FILE).stat().st_mtime_ns == stamp, "a finished trial re-ran"
     for run_dir, config in started.items():
         assert (run_dir / "config.yaml").read_text() == config, "restarted, not resumed"
+        assert (run_dir / MODEL_FILE).is_file()
     assert result.best_config is not None and result.best_config.is_file()
     with pytest.raises(ConfigError, match="exists"):
         run_sweep(parse_sweep(TINY), out, verbose=0)
 
 
-def test_asha_stops_the_worse_trial(local_ray, tmp_path):
-    """Early stopping: the second trial (one at a time) pays 100 per second of driving, so its
-    return falls below the first's at the first rung and ASHA stops it there."""
+def test_asha_stops_the_worse_trial_and_gives_each_trial_its_searched_budget(
+        local_ray, tmp_path):
+    """Early stopping: one trial pays 100 per second of driving, so at the first rung its
+    return falls below the other's and ASHA stops it. The budget is searched (4x the train
+    section's), and the better trial trains all of it and saves its model (item 4: ASHA's
+    max_t came from the train section, and stopped every trial there)."""
     from agents.sweep.runner import run_sweep
 
     entry = {**TINY, "max_concurrent": 1,
-             "space": {"env_kwargs.reward.time": {"grid": [1.0, 100.0]}},
-             "train": {**TINY["train"], "timesteps": 4 * STEPS, "eval_freq": 4 * STEPS},
+             "space": {"env_kwargs.reward.time": {"grid": [1.0, 100.0]},
+                       "timesteps": 4 * STEPS},
+             "train": {**TINY["train"], "eval_freq": 4 * STEPS},
              "early_stopping": {"asha": {"grace_period": 128, "reduction_factor": 2}}}
     result = run_sweep(parse_sweep(entry), tmp_path / "asha", verbose=0)
     by_weight = {row.values["env_kwargs.reward.time"]: row for row in result.rows}
-    assert by_weight[1.0].status == "DONE" and by_weight[1.0].metrics["env_steps"] >= 4 * STEPS
-    assert by_weight[100.0].status == "STOPPED"
-    assert by_weight[100.0].metrics["env_steps"] < 4 * STEPS
+    good, bad = by_weight[1.0], by_weight[100.0]
+    assert good.status == "DONE" and good.metrics["env_steps"] >= 4 * STEPS
+    assert (Path(good.run_dir) / MODEL_FILE).is_file(), "stopped at max_t before saving"
+    # ASHA lets the first trial at a rung pass (there is nothing to compare it with): the
+    # worse trial is stopped where it reached the rungs after the better one. Tune numbers
+    # its trials in the order it starts them (one at a time here).
+    if bad.trial_id > good.trial_id:
+        assert bad.status == "STOPPED" and bad.metrics["env_steps"] < 4 * STEPS
+    else:
+        assert bad.status == "DONE" and bad.metrics["env_steps"] >= 4 * STEPS
+    md = (tmp_path / "asha" / RESULTS_MD).read_text()
+    assert md.count("| DONE |") + md.count("| STOPPED |") == 2
+
+
+def test_resources_beyond_the_rays_and_a_failed_start_leave_no_folder(
+        local_ray, tmp_path, monkeypatch):
+    """The resources are checked against the Ray the sweep runs on (the test's has 2 CPUs),
+    and a Tune that fails before any trial takes back the folder it made (item 6, 7)."""
+    from agents.sweep import runner
+
+    out = tmp_path / "sweep"
+    with pytest.raises(ConfigError, match=r"resources.cpu=3: .* \(2 CPU\); expected at most 2"):
+        runner.run_sweep(parse_sweep({**TINY, "resources": {"cpu": 3}}), out, verbose=0)
+    assert not out.exists()
+
+    class Failing:
+        def fit(self):
+            (out / runner.TUNE_DIR).mkdir()
+            raise RuntimeError("Tune did not start")
+
+    monkeypatch.setattr(runner, "_tuner", lambda *args: Failing())
+    with pytest.raises(RuntimeError, match="Tune did not start"):
+        runner.run_sweep(parse_sweep(TINY), out, verbose=0)
+    assert not out.exists(), "a half-made sweep folder refuses the next try"
 
 
 def test_sweep_file_errors_name_the_key(tmp_path):
