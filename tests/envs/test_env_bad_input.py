@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 
 from tyrewear_gym.checks import ArgumentTypeError
 from tyrewear_gym.envs import MAX_SUBSTEP, EnvConfig, TyreWearEnv, TyreWearVectorEnv, make_config
+from tyrewear_gym.envs.config import MAX_CONTROL_PERIOD
 
 RANDOMISED = dict(air_temperature=(265.0, 310.0),
                   randomisation={"payload": (0.0, 300.0), "road_friction": (0.7, 1.0)})
@@ -26,26 +27,34 @@ RANDOMISED = dict(air_temperature=(265.0, 310.0),
 
 # --- 1. control_period and substeps ---------------------------------------------------------
 def test_long_substeps_are_refused_naming_both_values():
-    with pytest.raises(ValueError, match="control_period=20.0 with n_substeps=1") as e:
-        TyreWearEnv(route="straight", control_period=20.0, n_substeps=1)
-    assert str(MAX_SUBSTEP) in str(e.value) and "n_substeps >= 400" in str(e.value)
+    with pytest.raises(ValueError, match="control_period=1.0 with n_substeps=1") as e:
+        TyreWearEnv(route="straight", control_period=1.0, n_substeps=1)
+    assert str(MAX_SUBSTEP) in str(e.value) and "n_substeps >= 20" in str(e.value)
     with pytest.raises(ValueError, match="n_substeps=5"):
-        EnvConfig(route="straight", control_period=100.0, n_substeps=5)
+        EnvConfig(route="straight", control_period=1.0, n_substeps=5)
 
 
 def test_substeps_chosen_when_not_given():
     assert EnvConfig(route="straight").n_substeps == 5  # the default: 0.1 s / 0.02 s
     assert EnvConfig(route="straight", control_period=0.05).n_substeps == 3
-    assert EnvConfig(route="straight", control_period=100.0).n_substeps == 5000
+    assert EnvConfig(route="straight", control_period=1.0).n_substeps == 50
     assert EnvConfig(route="straight", control_period=0.2, n_substeps=4).n_substeps == 4
 
 
-def test_a_long_control_period_gives_physical_motion():
-    """The issue's case: one 100 s step from rest took the car to 291,248 m/s."""
-    env = TyreWearEnv(route="straight", control_period=20.0)
+@pytest.mark.parametrize("period", [1.5, 20.0, 100.0])
+def test_a_control_period_past_its_bound_is_refused(period):
+    """Issue 29, item 16: one 100 s step drove on past the finish (58 m/s at the end, where
+    0.1 s steps finish at 47 m/s); periods beyond MAX_CONTROL_PERIOD are refused, naming it."""
+    with pytest.raises(ValueError, match=rf"control_period={period!r}.*{MAX_CONTROL_PERIOD}"):
+        TyreWearEnv(route="straight", control_period=period)
+
+
+def test_the_longest_control_period_gives_physical_motion():
+    """One step of the longest period from rest stays physical (once: 291,248 m/s)."""
+    env = TyreWearEnv(route="straight", control_period=MAX_CONTROL_PERIOD)
     env.reset(seed=0)
     env.step(np.array([1.0, 0.0]))
-    assert 0 < env.batch.state.vx[0] < 60.0  # full throttle for 20 s: no faster than ~200 km/h
+    assert 0 < env.batch.state.vx[0] < 10.0  # full throttle for 1 s from rest
     assert np.all(env.batch.state.temperature[0] < 400.0)
 
 

@@ -234,7 +234,10 @@ def test_wrong_action_shape_raises(shape):
 
 
 def test_slip_mode_actions_scale_by_range():
-    env = TyreWearEnv(route="straight", action_mode="slip", initial_speed=15.0)
+    # 10 % slip asks ~200 kW at the wheels: a car with the power for it (the slip controller
+    # keeps within max_power, docs/MODEL.md section 10.7).
+    env = TyreWearEnv(route="straight", action_mode="slip", initial_speed=15.0,
+                      vehicle={"max_power": 400e3})
     env.reset(seed=0)
     env.step(np.array([0.5, -0.4], dtype=np.float32))
     cfg = env.config

@@ -587,15 +587,35 @@ def test_wear_falls_with_a_cheaper_time():
     assert slow.total_wear_mm3 < fast.total_wear_mm3
 
 
-def test_country_solves_quickly():
-    """Regression guard for vectorisation (benchmarks/speed_profile.py measures the 2 s target on
-    an idle core; this allows for a loaded test machine)."""
-    import time
+#: The work of one time weight's solve on the country route at the default grid (issue 29,
+#: item 17: bounded in solves, not seconds; ``python benchmarks/speed_profile.py`` prints the
+#: seconds): lattice solves, Newton refinements, profile evaluations, temperature iterations.
+#: Measured 1, 2, 2 and 2; the bounds leave room for a tolerance change, not for a lost loop.
+COUNTRY_WORK_BOUNDS = {"dp_solves": 2, "newton_calls": 4, "evaluations": 4, "iterations": 3}
 
-    sp.warm_up()
-    start = time.perf_counter()
-    sp.optimal_speed_profile("country", time_weight=1.0)
-    assert time.perf_counter() - start < 3 * 2.0
+
+def test_country_solve_does_bounded_work(monkeypatch):
+    """Regression guard for the solver's loops (formerly a wall-clock bound of 6 s, which
+    failed on a loaded machine): count the expensive calls of one solve instead."""
+    from tyrewear_gym.studies.speed_profile import dp, refine, solver
+
+    counts = dict.fromkeys(COUNTRY_WORK_BOUNDS, 0)
+
+    def counted(name, func):
+        def wrapper(*args, **kwargs):
+            counts[name] += 1
+            return func(*args, **kwargs)
+        return wrapper
+
+    monkeypatch.setattr(dp, "solve", counted("dp_solves", dp.solve))
+    monkeypatch.setattr(refine.Refiner, "newton",
+                        counted("newton_calls", refine.Refiner.newton))
+    monkeypatch.setattr(solver, "evaluate", counted("evaluations", solver.evaluate))
+    profile = sp.optimal_speed_profile("country", time_weight=1.0)
+    counts["iterations"] = profile.iterations
+    assert profile.converged
+    assert all(counts[k] <= COUNTRY_WORK_BOUNDS[k] for k in counts), counts
+    assert counts["dp_solves"] >= 1 and counts["newton_calls"] >= 1
 
 
 # --- the optimum can be trusted (issue 13): every trip time, every time weight ----------------

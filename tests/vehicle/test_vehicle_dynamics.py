@@ -332,8 +332,11 @@ def test_traction_control_limits_wheelspin(drivetrain):
 
 
 def test_slip_mode_realises_drive_slip():
+    # 5 % slip from 20 m/s asks about 110-160 kW at the wheels: a car with the power for it
+    # (the default's 90 kW holds it lower; test_slip_mode_keeps_the_power_limit).
     target = 0.05
-    _, out, _, outs = simulate(P, target, 0.0, 3.0, speed=20.0, mode=SLIP_MODE)
+    _, out, _, outs = simulate(P.replace(max_power=200e3), target, 0.0, 3.0, speed=20.0,
+                               mode=SLIP_MODE)
     for o in outs[10:]:
         np.testing.assert_allclose(o.kappa[0, :2], target, rtol=0.05)
         assert np.all(np.abs(o.kappa[0, 2:]) < 0.005)  # undriven rear rolls freely

@@ -29,9 +29,13 @@ TARGET_SUBSTEP: float = 0.02
 #: car from rest to 113 m/s. 0.05 s is also the load-transfer lag's time constant, the longest
 #: step at which explicit Euler keeps that lag monotone.
 MAX_SUBSTEP: float = 0.05
-#: Longest control period accepted, s (an hour, 180,000 substeps of :data:`TARGET_SUBSTEP`):
-#: beyond some such bound the substep count overflows.
-MAX_CONTROL_PERIOD: float = 3600.0
+#: Longest control period accepted, s (docs/MODEL.md section 10.8). A control step's substeps all
+#: run, so the car drives on past the finish (or off the road) for the rest of the step: one
+#: 100 s step of full throttle ended 11 m/s faster than 0.1 s steps at the finish. 1 s, the
+#: order of a driver's brake reaction time (0.7 to 1.5 s, Green, Transportation Human Factors
+#: 2(3), 2000), keeps that within a second of driving, as a driver's own lag is; stopping the
+#: substeps at the finish instead would move the default env's last step.
+MAX_CONTROL_PERIOD: float = 1.0
 #: Batch size from which ``threads=None`` runs the batched step on every core: below it,
 #: handing parts to threads costs more than the second core saves (on 2 cores, 512 cars ran
 #: 0.8x as fast on two threads as on one, 1024 cars 1.03-1.2x; ``python

@@ -16,6 +16,19 @@ V_EPS: float = 0.1
 #: Smallest denominator in slip-form conversions (MODEL.md section 1, ``eps``).
 SLIP_EPS: float = 1e-6
 
+#: Coldest air measured on Earth, K (-89.2 C, Vostok station, 21 July 1983; WMO Weather and
+#: Climate Extremes Archive): no tyre is inflated, nor starts a drive, colder (docs/MODEL.md
+#: section 6.1).
+MIN_AIR_TEMPERATURE: float = 183.95
+#: Hottest air measured on Earth, K (56.7 C, Furnace Creek, Death Valley, 10 July 1913; WMO
+#: Weather and Climate Extremes Archive): the warmest garage a tyre is inflated in (docs/MODEL.md
+#: section 6.1).
+MAX_AIR_TEMPERATURE: float = 329.85
+#: Hottest tyre a drive may start with, K (150 C: tyre compounds are vulcanised at 140-180 C,
+#: Mark, Erman and Roland, *The Science and Technology of Rubber*, 4th ed. 2013, ch. 7; a tread
+#: hotter than its cure temperature reverts rather than wears; docs/MODEL.md section 6.1).
+MAX_TYRE_TEMPERATURE: float = 423.15
+
 #: Cubic millimetres in one cubic metre: wear is computed in m^3 and reported in mm^3.
 MM3_PER_M3: float = 1e9
 

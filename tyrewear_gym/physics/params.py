@@ -22,7 +22,7 @@ import math
 from enum import IntEnum
 
 from ..checks import number
-from .constants import P_ATM, R_GAS, kmh
+from .constants import MAX_AIR_TEMPERATURE, MIN_AIR_TEMPERATURE, P_ATM, R_GAS, kmh
 
 
 class _Choice(IntEnum):
@@ -139,7 +139,10 @@ class TyreParams:
     Pressure (docs/MODEL.md section 6, thesis 5.2, Tables 6.1 and 6.4)
         p_cold: cold inflation pressure, gauge, Pa (2.2 bar).
         t_cold: temperature at which ``p_cold`` was set, K (295, a 22 C garage); also the
-            default initial tyre temperature.
+            default initial tyre temperature. Within the air temperatures measured on Earth,
+            :data:`~tyrewear_gym.physics.constants.MIN_AIR_TEMPERATURE` to
+            :data:`~tyrewear_gym.physics.constants.MAX_AIR_TEMPERATURE` (docs/MODEL.md
+            section 6.1).
         air_volume: inner air volume, m^3 (0.05); constant, so only ``air_moles`` uses it.
     Wear (docs/MODEL.md section 7)
         wear_law: :class:`WearLaw` (default ``FRICTIONAL_ENERGY``; thesis ``ARCHARD``).
@@ -214,6 +217,12 @@ class TyreParams:
                 continue
             bound = {"ge": 0.0} if f.name in self._NON_NEGATIVE else {"gt": 0.0}
             object.__setattr__(self, f.name, number(where, value, **bound))
+        if not MIN_AIR_TEMPERATURE <= self.t_cold <= MAX_AIR_TEMPERATURE:
+            # Inflated in air: the air temperatures measured on Earth (docs/MODEL.md 6.1).
+            raise ValueError(
+                f"TyreParams.t_cold={self.t_cold!r} K: expected {MIN_AIR_TEMPERATURE} K <= "
+                f"t_cold <= {MAX_AIR_TEMPERATURE} K (the coldest and hottest air measured on "
+                "Earth, docs/MODEL.md section 6.1)")
         if self.land_ratio > 1:
             raise ValueError(f"TyreParams.land_ratio={self.land_ratio!r}: expected <= 1")
         if self.tread_min >= self.tread_new:

@@ -110,6 +110,10 @@ _TANGENT_PSI = 0.5
 _INV_V_EPS = 1.0 / V_EPS
 #: Wheel spin below which the powertrain is taken as torque- rather than power-limited, rad/s.
 _MIN_POWER_SPIN = 1e-3
+#: Most re-solves of a substep whose end spin asks more drive power than ``max_power``: each
+#: scales the drive by ``max_power / power`` (the spin falls with the drive, so one nearly
+#: always suffices); past them the drive is cut to zero, which keeps the bound whatever happens.
+_POWER_PASSES = 4
 
 #: Rows of the per-wheel scratch array of a car's step (``w_scr``, (rows, 4)). What the body's
 #: solve and its limiters read and change per wheel in a substep: the wheel's row of the
@@ -276,6 +280,12 @@ def _limit_spin(mode, u0, w, solved, vxw, available, c, dt, w_scr):
         lo = -c.max_brake_torque * c.brake_share[w]
         goal = (vxw + u0 * max(abs(vxw), V_EPS)) / re
         new = _clip(goal, solved + dt * lo / inertia, solved + dt * hi / inertia)
+        if u0 >= 0.0 and new > solved:
+            # The torque that spin asks, d (new - solved) with d the wheel row's diagonal,
+            # times the spin it ends with, within the wheel's share of the power (docs/MODEL.md
+            # section 10.7): the positive root of d (x - solved) x = share max_power.
+            most = c.max_power * c.drive_share[w] / w_scr[_D, w]
+            new = min(new, 0.5 * (solved + math.sqrt(solved * solved + 4.0 * most)))
     return new
 
 
@@ -344,7 +354,9 @@ def _steering_rate_limit(mode, u1, vx, vy, r, steer, c, dt):
 @kernel_inline
 def _powertrain(mode, u0, spin, c):
     """The pedal's torques at the driven wheels' mean spin ``spin`` (rad/s): torque limited at
-    low spin, power limited above; the slip mode commands none (its controller sets spins)."""
+    low spin, power limited above; the slip mode commands none (its controller sets spins).
+    Taken at the spin the substep starts with: :func:`_power_limited` bounds the power at the
+    spin it ends with (docs/MODEL.md section 10.7)."""
     available = min(c.max_drive_torque, c.max_power / max(abs(spin), _MIN_POWER_SPIN))
     if mode == TORQUE_MODE:
         return Powertrain(available, max(u0, 0.0) * available,
@@ -536,6 +548,69 @@ def _wheel_spin_update(w_scr, w, inc):
 
 
 @kernel_inline
+def _drive_power(w_scr, inc):
+    """The drive's power at the substep's end, W: the torque each wheel receives times the spin
+    it ends with, where they agree in sign (what :data:`~tyrewear_gym.vehicle.state.
+    VehicleState` ``drive_energy`` accumulates; docs/MODEL.md section 10.7)."""
+    power = 0.0
+    for w in range(N_WHEELS):
+        spun = _wheel_spin_update(w_scr, w, inc)
+        power += max(spun.applied * spun.omega, 0.0)
+    return power
+
+
+@kernel_inline
+def _rescale_drive(w_scr, drive_total, c):
+    """The wheels' rows with the drive torque ``drive_total`` (N m) in place of the one they
+    were built with, and every wheel free again but those the brake holds: the body's solve
+    starts afresh (the drive enters a wheel's row only through its right-hand side)."""
+    for w in range(N_WHEELS):
+        drive = drive_total * c.drive_share[w]
+        w_scr[_QW, w] += drive - w_scr[_DRIVE, w]
+        w_scr[_DRIVE, w] = drive
+        w_scr[_FIXED, w], w_scr[_DOMEGA, w] = w_scr[_LOCKED, w], 0.0
+
+
+@kernel_inline
+def _power_limited(mode, u0, pt, power, body, c, dt, w_scr):
+    """The powertrain and the body's increments once the drive is scaled so that its power at
+    the substep's end spin is within ``max_power`` (docs/MODEL.md section 10.7).
+
+    ``power`` (W, > ``max_power``) is what the drive ``pt`` gives. The drive's power at a scale
+    ``f`` of its torque is modelled as ``f A + f^2 B``: ``A`` the torque times the spin the
+    substep starts with (the pedal's drive in torque mode, the slip controller's most in slip
+    mode), ``B`` what the spin-up within the substep adds (the spin a torque gives grows with
+    it). Each pass solves that for ``f`` within the bracket of scales known too strong, solves
+    the body again and fits ``B`` anew; one pass nearly always suffices. Past
+    :data:`_POWER_PASSES` the drive is cut to zero, which keeps the bound whatever happens."""
+    torque = pt.drive_total if mode == TORQUE_MODE else pt.available
+    start = 0.0
+    for w in range(N_WHEELS):
+        start += max(torque * c.drive_share[w] * w_scr[_OMEGA, w], 0.0)
+    start = min(start, c.max_power)
+    base = Powertrain(pt.available, pt.drive_total, pt.brake_total)
+    f, too_strong = 1.0, 1.0
+    inc = BodyIncrement(0.0, 0.0, 0.0)
+    for attempt in range(_POWER_PASSES + 1):
+        if attempt == _POWER_PASSES:
+            f = 0.0
+        else:
+            b = max((power - f * start) / (f * f), 0.0)
+            # The positive root of B f^2 + A f = max_power, in the form that does not cancel.
+            f = 2.0 * c.max_power / (start + math.sqrt(start * start + 4.0 * b * c.max_power))
+            if not f < too_strong:
+                f = 0.5 * too_strong
+        pt = Powertrain(base.available * f, base.drive_total * f, base.brake_total)
+        _rescale_drive(w_scr, pt.drive_total, c)
+        inc = _body_solve(mode, u0, pt.available, body, c, dt, w_scr)
+        power = _drive_power(w_scr, inc)
+        if power <= c.max_power or f == 0.0:
+            break
+        too_strong = f
+    return pt, inc
+
+
+@kernel_inline
 def _body_motion(vx, vy, r, yaw, x, y, ax, ay, inc, lag, g_along, dt):
     """The body after the substep: the accelerations the suspension feels (body frame,
     centripetal terms included) through the load-transfer lag, the velocities, the heading and
@@ -681,6 +756,9 @@ def _advance_car(sc, wh, ob, i, mode, u0, u1, mass, t_air, surface, grade, c, tc
                 ob[O_P_FRICTION, i, w] = w_scr[_P_FRICTION, w]
 
         inc = _body_solve(mode, u0, pt.available, body, c, dt, w_scr)
+        power = _drive_power(w_scr, inc)
+        if power > c.max_power:
+            pt, inc = _power_limited(mode, u0, pt, power, body, c, dt, w_scr)
         energy = 0.0
         for w in range(N_WHEELS):
             spun = _wheel_spin_update(w_scr, w, inc)

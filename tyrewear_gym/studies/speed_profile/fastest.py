@@ -20,6 +20,7 @@ import numpy as np
 from tyrewear_gym._jit import kernel
 
 from .. import quasi_steady as qs
+from ..quasi_steady.records import _ROW
 from .constants import (
     FASTEST_REPAIR_FACTOR,
     FASTEST_SPEED_RTOL,
@@ -30,6 +31,11 @@ from .constants import (
 from .model import Model, Temperatures, Track
 
 _FEASIBLE = int(qs.Status.FEASIBLE)
+#: Factor by which :func:`causal_repair_kernel` lowers a step's end speed below its start speed
+#: while even holding the speed is infeasible (then it bisects up to the highest feasible).
+CAUSAL_REPAIR_FACTOR: float = 0.9
+_NO_PROGRESS, _WHEEL_LIFT = int(qs.Status.NO_PROGRESS), int(qs.Status.WHEEL_LIFT)
+_TEMPERATURE_ROW, _CARCASS_ROW = _ROW["temperature"], _ROW["carcass_temperature"]
 
 
 @kernel
@@ -117,6 +123,84 @@ def fastest_kernel(limit, v_start, v_end, ds, curvature, grade, surface, tread, 
                 hi = mid
         out[j] = lo
     return True
+
+
+@kernel
+def _carried_status(v1, v2, j, ds, curvature, grade, surface, tread, carcass, t_air, mass,
+                    safety, vc, tc, scratch) -> int:
+    """The status of the move ``v1 -> v2`` over step ``j`` from the tyres' ``tread`` and
+    ``carcass`` temperatures (K, 4 each), its tyres' state after it left in ``scratch``."""
+    status, _dt = qs.transition_kernel(v1, v2, ds[j], curvature[j], grade[j], surface[j],
+                                       qs.static_friction(surface[j], tc), tread, carcass,
+                                       t_air, mass, safety, True, vc, tc, scratch)
+    return status
+
+
+@kernel
+def causal_repair_kernel(v, free, ds, curvature, grade, surface, tread0, carcass0, t_air, mass,
+                         safety, vc, tc) -> bool:
+    """Lower ``v`` (node speeds, m/s, in place) step by step from the start until every step
+    is feasible at the temperatures simulated along ``v`` itself; False if a step cannot be.
+
+    The tyres' temperatures at a step depend only on the steps before it (the thermal model
+    of docs/MODEL.md section 5 is causal), so walking forwards, carrying them as
+    :func:`~tyrewear_gym.studies.quasi_steady.path_kernel` does, and lowering an infeasible
+    step's end speed by bisection to the highest feasible one, gives a profile that its own
+    simulation passes. Fixed-temperature repairs do not: at a friction wall each pass at the
+    temperatures of the previous one moved the first infeasible step one node on (a 40 %
+    climb, issue 29 item 10). Lowering a node eases the step into it and can only ask more of
+    the step out of it, which the walk meets next.
+    """
+    n = ds.shape[0]
+    scratch = np.empty((qs.N_FIELDS, qs.N_WHEELS))
+    tread, carcass = tread0.copy(), carcass0.copy()
+    for j in range(n):
+        status = _carried_status(v[j], v[j + 1], j, ds, curvature, grade, surface, tread,
+                                 carcass, t_air, mass, safety, vc, tc, scratch)
+        if status != _FEASIBLE:
+            if not free[j + 1]:
+                return False
+            hi = v[j + 1]
+            lo = min(v[j], hi) if v[j] > 0.0 else min(MIN_REFINED_SPEED_MPS, hi)
+            # Down from the steady speed until feasible: where holding the speed asks too much
+            # (the power of a hotter tyre's slip on a climb), easing off is what is left.
+            while _carried_status(v[j], lo, j, ds, curvature, grade, surface, tread, carcass,
+                                  t_air, mass, safety, vc, tc, scratch) != _FEASIBLE:
+                if lo <= MIN_REFINED_SPEED_MPS:
+                    return False
+                hi = lo
+                lo = max(lo * CAUSAL_REPAIR_FACTOR, MIN_REFINED_SPEED_MPS)
+            for _ in range(MAX_FASTEST_BISECTIONS):
+                if hi - lo <= FASTEST_SPEED_RTOL * hi:
+                    break
+                mid = 0.5 * (lo + hi)
+                if _carried_status(v[j], mid, j, ds, curvature, grade, surface, tread,
+                                   carcass, t_air, mass, safety, vc, tc,
+                                   scratch) == _FEASIBLE:
+                    lo = mid
+                else:
+                    hi = mid
+            v[j + 1] = lo
+            status = _carried_status(v[j], lo, j, ds, curvature, grade, surface, tread,
+                                     carcass, t_air, mass, safety, vc, tc, scratch)
+        priced = status != _NO_PROGRESS and status != _WHEEL_LIFT
+        for w in range(qs.N_WHEELS):
+            after = scratch[_TEMPERATURE_ROW, w]
+            if priced and after == after:
+                tread[w], carcass[w] = after, scratch[_CARCASS_ROW, w]
+    return True
+
+
+def causal_repair(track: Track, model: Model, speeds: np.ndarray,
+                  free: np.ndarray) -> np.ndarray | None:
+    """``speeds`` lowered where needed so that the profile is feasible at the temperatures
+    simulated along it (:func:`causal_repair_kernel`); None if that does not succeed."""
+    v = np.array(speeds, dtype=np.float64)
+    start = np.full(qs.N_WHEELS, model.tyre_temperature)
+    ok = causal_repair_kernel(v, free, track.ds, track.curvature, track.grade, track.surface,
+                              start, start.copy(), model.t_air, model.vehicle.mass,
+                              model.friction_safety, model.vc, model.tc)
+    return v if ok else None
 
 
 def repair(track: Track, model: Model, temperatures: Temperatures, speeds: np.ndarray,

@@ -8,6 +8,11 @@ import math
 
 import numpy as np
 
+from tyrewear_gym.physics.constants import (
+    MAX_AIR_TEMPERATURE,
+    MAX_TYRE_TEMPERATURE,
+    MIN_AIR_TEMPERATURE,
+)
 from tyrewear_gym.road import Route
 from tyrewear_gym.vehicle import N_WHEELS, VehicleParams
 
@@ -56,14 +61,26 @@ class Model:
               friction_safety: float) -> Model:
         if not isinstance(vehicle, VehicleParams):
             raise TypeError(f"vehicle={vehicle!r}: expected a VehicleParams")
-        t_air = positive("t_air", t_air, "K")
+        t_air = within("t_air", positive("t_air", t_air, "K"), MIN_AIR_TEMPERATURE,
+                       MAX_AIR_TEMPERATURE, "the air temperatures measured on Earth")
         t0 = vehicle.tyre.t_cold if tyre_temperature is None else tyre_temperature
-        t0 = positive("tyre_temperature", t0, "K")
+        t0 = within("tyre_temperature", positive("tyre_temperature", t0, "K"),
+                    MIN_AIR_TEMPERATURE, MAX_TYRE_TEMPERATURE,
+                    "from the coldest air measured on Earth to the tread's cure temperature")
         safety = positive("friction_safety", friction_safety, "(fraction of mu_s Fz)")
         if safety > 1.0:
             raise ValueError(f"friction_safety={friction_safety!r}: expected 0 < value <= 1 "
                              "(the usable fraction of the adhesion limit)")
         return cls(vehicle, t_air, t0, safety, vehicle.consts(), vehicle.tyre.consts())
+
+
+def within(name: str, value: float, low: float, high: float, why: str) -> float:
+    """``value`` (K) if ``low <= value <= high``; else a ValueError naming it, the bounds and
+    ``why`` they hold (docs/MODEL.md section 6.1)."""
+    if not low <= value <= high:
+        raise ValueError(f"{name}={value!r} K: expected {low} K <= {name} <= {high} K ({why}, "
+                         "docs/MODEL.md section 6.1)")
+    return value
 
 
 @dataclasses.dataclass(frozen=True)

@@ -30,7 +30,7 @@ from .constants import (
     WARM_UP_LENGTH_M,
 )
 from .evaluate import ProfileEvaluation, evaluate
-from .fastest import fastest_profile, repair
+from .fastest import causal_repair, fastest_profile, repair
 from .model import Model, Temperatures, nodes, non_negative, positive, readonly, track
 from .refine import Refiner
 
@@ -197,6 +197,12 @@ class Problem:
                 if ev.feasible:
                     break
                 temperatures = ev.temperatures.at_steps()
+            if not ev.feasible:
+                # At a friction wall the passes chase the temperatures a node at a time: lower
+                # the profile where its own simulation needs it (issue 29, item 10).
+                fixed = causal_repair(self.track, self.model, speeds, self.free)
+                if fixed is not None:
+                    speeds, ev = fixed, evaluate(self.track, fixed, self.model)
             self._fastest = FastestProfile(speeds, ev)
         return self._fastest
 
@@ -204,6 +210,12 @@ class Problem:
         """``speeds``, repaired if a step is infeasible at ``temperatures`` (a profile at the
         friction limit with one set of pressures may pass it with the next)."""
         fixed = repair(self.track, self.model, temperatures, speeds, self.free)
+        if fixed is None:
+            # Feasible at the temperatures simulated along it (issue 29, item 10), then at
+            # the given ones if it can be.
+            causal = causal_repair(self.track, self.model, speeds, self.free)
+            if causal is not None:
+                fixed = repair(self.track, self.model, temperatures, causal, self.free)
         if fixed is None:
             raise ValueError("the profile cannot be made feasible at the simulated tyre "
                              "temperatures")
@@ -306,9 +318,12 @@ class Problem:
                     v, w = self._refine(refiner, start.speeds, start.weight, trip_time, fast)
                     score = refiner.wear_sum + (0.0 if trip_time is not None
                                                 else w * track.trip_time(v))
-                    if trip_time is not None and abs(track.trip_time(v) - trip_time) \
-                            > self.time_rtol * trip_time:
-                        score = math.inf  # off the trip time: only if nothing else is on it
+                    if trip_time is not None and track.trip_time(v) \
+                            > (1.0 + self.time_rtol) * trip_time:
+                        # Late: only if nothing else is in time. Sooner is in time: the trip
+                        # time is a bound, so a quicker start that wears less must win, or the
+                        # wear would rise with the time allowed (issue 29, item 10).
+                        score = math.inf
                     if best is None or score < best.score:
                         best = _Candidate(score, v, w, start.lattice_wear, refiner.wear_sum)
                 speeds, weight, lattice_wear = best.speeds, best.weight, best.lattice_wear
