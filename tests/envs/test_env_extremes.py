@@ -90,3 +90,20 @@ def test_an_unearthly_inflation_temperature_is_refused(t_cold):
                                          rf"{MIN_AIR_TEMPERATURE} K <= t_cold <= "
                                          rf"{MAX_AIR_TEMPERATURE} K"):
         gym.make("TyreWear-v0", tyre={"t_cold": t_cold})
+
+
+@pytest.mark.parametrize("torque", [None, 1e5])
+def test_slip_mode_drives_as_hard_as_torque_mode_within_the_power(torque):
+    """The slip controller's spin cap (docs/MODEL.md section 10.7) keeps its drive within the
+    power limit without starving it: its full action from rest reaches the speed full throttle
+    does in torque mode."""
+    vehicle = {} if torque is None else {"vehicle": {"max_drive_torque": torque}}
+    speeds = {}
+    for mode in ("torque", "slip"):
+        env = gym.make("TyreWear-v0", action_mode=mode, **vehicle)
+        env.reset(seed=0)
+        for _ in range(STEPS):
+            *_, info = env.step(np.array([1.0, 0.0], dtype=np.float32))
+        assert info["energy_J"] <= env.unwrapped.config.vehicle.max_power * info["time"]
+        speeds[mode] = info["speed"]
+    assert speeds["slip"] >= 0.95 * speeds["torque"] > 10.0

@@ -27,7 +27,7 @@ def test_the_scratch_rows_are_declared_once_and_distinct():
                  dyn._SOLVED, dyn._AX0, dyn._AX1, dyn._AX2, dyn._AY2, dyn._VYW, dyn._VCW,
                  dyn._LOAD, dyn._FX, dyn._FY, dyn._MU_K, dyn._PSI, dyn._FZ_SLIDE, dyn._SLIP_SPEED,
                  dyn._F_ROLL, dyn._P_FRICTION, dyn._OMEGA, dyn._TEMPERATURE, dyn._CARCASS,
-                 dyn._WEAR, dyn._WORK, dyn._PRESSURE_FACTOR]
+                 dyn._WEAR, dyn._WORK, dyn._PRESSURE_FACTOR, dyn._START_OMEGA]
     assert sorted(constants) == list(range(len(rows)))
 
 

@@ -128,14 +128,15 @@ _POWER_PASSES = 4
 #: then the rolling resistance and the frictional power. And, over all of a control step's
 #: substeps, the wheel's state (spin, tread and carcass temperatures, worn volume, friction
 #: work: read from the state buffers once and written back once) and the factor its pressure
-#: gives its sliding friction.
+#: gives its sliding friction. Last, each wheel's spin at the substep's start, kept by
+#: :func:`_spin_wheels` so that a drive past the power limit can be solved again from it.
 SCRATCH_ROWS: tuple[str, ...] = (
     "qw", "d", "inv_d", "gx", "gy", "gr", "fixed", "domega", "sign", "locked", "vxw", "drive",
     "brake", "solved", "ax0", "ax1", "ax2", "ay2",
     "vyw", "vcw", "load", "fx", "fy", "mu_k", "psi", "fz_slide", "slip_speed", "f_roll",
     "p_friction",
     "omega", "temperature", "carcass_temperature", "wear_volume", "friction_work",
-    "pressure_factor")
+    "pressure_factor", "start_omega")
 _ROW = {name: k for k, name in enumerate(SCRATCH_ROWS)}
 _QW, _D, _INV_D, _GX, _GY, _GR = (_ROW[n] for n in ("qw", "d", "inv_d", "gx", "gy", "gr"))
 _FIXED, _DOMEGA, _SIGN, _LOCKED = (_ROW[n] for n in ("fixed", "domega", "sign", "locked"))
@@ -149,6 +150,7 @@ _OMEGA, _TEMPERATURE, _CARCASS, _WEAR, _WORK = (
     _ROW[n] for n in ("omega", "temperature", "carcass_temperature", "wear_volume",
                       "friction_work"))
 _PRESSURE_FACTOR = _ROW["pressure_factor"]
+_START_OMEGA = _ROW["start_omega"]
 _N_SCRATCH = len(SCRATCH_ROWS)
 #: Most solves of a substep's body once limiters act, and the change in a prescribed wheel
 #: spin below which they stop, rad/s.
@@ -549,14 +551,35 @@ def _wheel_spin_update(w_scr, w, inc):
 
 @kernel_inline
 def _drive_power(w_scr, inc):
-    """The drive's power at the substep's end, W: the torque each wheel receives times the spin
-    it ends with, where they agree in sign (what :data:`~tyrewear_gym.vehicle.state.
-    VehicleState` ``drive_energy`` accumulates; docs/MODEL.md section 10.7)."""
+    """The drive's power at the substep's end, W, for the increments ``inc``: the torque each
+    wheel receives times the spin it ends with, where they agree in sign (docs/MODEL.md
+    section 10.7). Changes nothing."""
     power = 0.0
     for w in range(N_WHEELS):
         spun = _wheel_spin_update(w_scr, w, inc)
         power += max(spun.applied * spun.omega, 0.0)
     return power
+
+
+@kernel_inline
+def _spin_wheels(w_scr, inc, ob, i, last, dt):
+    """Every wheel's spin after the substep (into the scratch row ``omega``, the spin it
+    started with kept in ``start_omega``) and, on the control step's ``last`` substep, the
+    torques it received (into ``ob``); returns the drive's energy over the substep, J: its
+    power at the end spins (:func:`_drive_power`) times ``dt``, what
+    :data:`~tyrewear_gym.vehicle.state.VehicleState` ``drive_energy`` accumulates."""
+    energy = 0.0
+    for w in range(N_WHEELS):
+        spun = _wheel_spin_update(w_scr, w, inc)
+        w_scr[_START_OMEGA, w] = w_scr[_OMEGA, w]
+        w_scr[_OMEGA, w] = spun.omega
+        if last:
+            # Torque along the spin drives, against it brakes.
+            along = spun.applied if spun.omega >= 0.0 else -spun.applied
+            ob[O_DRIVE_TORQUE, i, w] = max(along, 0.0)
+            ob[O_BRAKE_TORQUE, i, w] = max(-along, 0.0)
+        energy += max(spun.applied * spun.omega, 0.0) * dt
+    return energy
 
 
 @kernel_inline
@@ -571,7 +594,9 @@ def _rescale_drive(w_scr, drive_total, c):
         w_scr[_FIXED, w], w_scr[_DOMEGA, w] = w_scr[_LOCKED, w], 0.0
 
 
-@kernel_inline
+# Not inlined: it runs only at full drive past the power limit, and its second body solve
+# need not enlarge every substep's code.
+@kernel
 def _power_limited(mode, u0, pt, power, body, c, dt, w_scr):
     """The powertrain and the body's increments once the drive is scaled so that its power at
     the substep's end spin is within ``max_power`` (docs/MODEL.md section 10.7).
@@ -582,7 +607,8 @@ def _power_limited(mode, u0, pt, power, body, c, dt, w_scr):
     mode), ``B`` what the spin-up within the substep adds (the spin a torque gives grows with
     it). Each pass solves that for ``f`` within the bracket of scales known too strong, solves
     the body again and fits ``B`` anew; one pass nearly always suffices. Past
-    :data:`_POWER_PASSES` the drive is cut to zero, which keeps the bound whatever happens."""
+    :data:`_POWER_PASSES` the drive is cut to zero, which keeps the bound whatever happens.
+    Reads the spins the substep starts with (the scratch row ``omega``) and changes none."""
     torque = pt.drive_total if mode == TORQUE_MODE else pt.available
     start = 0.0
     for w in range(N_WHEELS):
@@ -684,6 +710,20 @@ def _tyre_heat_and_wear_stage(thermal_model, wear_law, t_air, dt, tc, w_scr):
 @kernel_inline
 def _advance_car(sc, wh, ob, i, mode, u0, u1, mass, t_air, surface, grade, c, tc, dt, lag,
                  n_substeps, w_scr):
+    """:func:`_advance_car_in_mode` with the action mode a constant in each branch, so that
+    each mode's substeps compile without the other's code (the slip controller's power cap
+    slowed the torque mode's step by 5 % when they shared it)."""
+    if mode == TORQUE_MODE:
+        _advance_car_in_mode(sc, wh, ob, i, TORQUE_MODE, u0, u1, mass, t_air, surface, grade,
+                             c, tc, dt, lag, n_substeps, w_scr)
+    else:
+        _advance_car_in_mode(sc, wh, ob, i, SLIP_MODE, u0, u1, mass, t_air, surface, grade,
+                             c, tc, dt, lag, n_substeps, w_scr)
+
+
+@kernel_inline
+def _advance_car_in_mode(sc, wh, ob, i, mode, u0, u1, mass, t_air, surface, grade, c, tc, dt,
+                         lag, n_substeps, w_scr):
     """Advance car ``i`` of the state buffers ``sc``, ``wh`` (:attr:`VehicleState.buffers`) by
     ``n_substeps`` substeps of ``dt`` s on a road of ``grade`` (rise over run); ``lag`` is the
     load-transfer filter's gain for ``dt``. The outputs buffer ``ob`` receives the last
@@ -756,19 +796,13 @@ def _advance_car(sc, wh, ob, i, mode, u0, u1, mass, t_air, surface, grade, c, tc
                 ob[O_P_FRICTION, i, w] = w_scr[_P_FRICTION, w]
 
         inc = _body_solve(mode, u0, pt.available, body, c, dt, w_scr)
-        power = _drive_power(w_scr, inc)
-        if power > c.max_power:
-            pt, inc = _power_limited(mode, u0, pt, power, body, c, dt, w_scr)
-        energy = 0.0
-        for w in range(N_WHEELS):
-            spun = _wheel_spin_update(w_scr, w, inc)
-            w_scr[_OMEGA, w] = spun.omega
-            if last:
-                # Torque along the spin drives, against it brakes.
-                along = spun.applied if spun.omega >= 0.0 else -spun.applied
-                ob[O_DRIVE_TORQUE, i, w] = max(along, 0.0)
-                ob[O_BRAKE_TORQUE, i, w] = max(-along, 0.0)
-            energy += max(spun.applied * spun.omega, 0.0) * dt
+        energy = _spin_wheels(w_scr, inc, ob, i, last, dt)
+        if energy > c.max_power * dt:
+            # Rare (full drive past the power limit): undo the spins, limit, spin again.
+            for w in range(N_WHEELS):
+                w_scr[_OMEGA, w] = w_scr[_START_OMEGA, w]
+            pt, inc = _power_limited(mode, u0, pt, energy / dt, body, c, dt, w_scr)
+            energy = _spin_wheels(w_scr, inc, ob, i, last, dt)
         drive_energy += energy
 
         m = _body_motion(vx, vy, r, yaw, x, y, ax, ay, inc, lag, g_along, dt)
