@@ -195,7 +195,12 @@ def _evaluate_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=123, help="episode k is reset(seed=seed+k)")
     p.add_argument("--out", type=Path, default=Path("results"))
     p.add_argument("--env-kwargs", nargs="+", default=[], metavar="KEY=VALUE",
-                   help="TyreWear-v0 arguments, values as YAML")
+                   help="TyreWear-v0 arguments, values as YAML. Trained models are driven in "
+                   "the env settings they were trained with: a value that differs from a "
+                   "model's is refused, and so are models trained under different settings "
+                   "side by side; the episodes' draw (randomisation, air_temperature, "
+                   "initial_speed) and the stall rule are the evaluation's own "
+                   "(agents/evaluation/settings.py)")
     p.add_argument("--profile", type=Path, default=None,
                    help="CSV (distance_m,speed_mps) driven by a ProfileController")
     p.add_argument("--video", action="store_true", help="record the first episode per agent")
@@ -260,7 +265,9 @@ def evaluate_main(argv: Sequence[str] | None = None) -> int:
         RANDOM_ROUTE,
         ModelLoadError,
         agent_label,
+        env_settings_markdown,
         evaluate_agents,
+        evaluation_env_kwargs,
         gap_notes_markdown,
         make_agent,
         markdown_table,
@@ -292,11 +299,15 @@ def evaluate_main(argv: Sequence[str] | None = None) -> int:
             while label in agents:
                 label += "'"
             agents[label] = make_agent(name, seed=args.seed, settings=settings)
+        # The env is the trained models' own: a conflicting --env-kwargs, or models trained
+        # under different settings side by side, fail here, before any episode.
+        given, env_kwargs = env_kwargs, evaluation_env_kwargs(agents, env_kwargs, args.route)
         if args.profile is not None:
             if args.route == RANDOM_ROUTE:
                 raise ConfigError(f"--profile {args.profile}: a profile is of one route, not "
                                   f"of --route {RANDOM_ROUTE}'s")
             agents["profile"] = profile_agent(args.profile, args.route, env_kwargs)
+            env_kwargs = evaluation_env_kwargs(agents, given, args.route)
         optimum_at = _optimum_at(parser, args, list(agents))
         args.out.mkdir(parents=True, exist_ok=True)
     except (ConfigError, ModelLoadError, ValueError, TypeError) as exc:
@@ -307,17 +318,19 @@ def evaluate_main(argv: Sequence[str] | None = None) -> int:
     results = evaluate_agents(agents, route=args.route, episodes=args.episodes, seed=args.seed,
                               env_kwargs=env_kwargs, video=args.video, fronts=fronts,
                               optimum_at=optimum_at)
-    rows, files = write_outputs(results, args.out, figures=not args.no_figures, fronts=fronts)
+    rows, files = write_outputs(results, args.out, figures=not args.no_figures, fronts=fronts,
+                                env_kwargs=env_kwargs)
     print_table(rows, title=f"TyreWear-v0, {args.route}, {args.episodes} episodes from seed "
                 f"{args.seed}")
     print(markdown_table(rows))
+    print("\n" + env_settings_markdown(env_kwargs))
     notes = gap_notes_markdown(rows)
     if notes:
         print("\n" + notes)
     if fronts is not None:
         built = fronts.fronts
         print(f"\noptimum fronts: {len(built)} front(s), {fronts.solves} optima solved and "
-              f"driven in {fronts.seconds:.1f} s (solves "
+              f"{fronts.drives} driven in {fronts.seconds:.1f} s (solves "
               f"{sum(f.solve_s for f in built):.1f} s, drives "
               f"{sum(f.drive_s for f in built):.1f} s)")
     for kind, path in files.items():

@@ -41,7 +41,7 @@ import numpy as np
 
 from tyrewear_gym.checks import check_fields, field, integer, number
 from tyrewear_gym.drivers import ProfileController
-from tyrewear_gym.envs import EnvConfig, RewardWeights
+from tyrewear_gym.envs import EPISODE_WEAR_RATE_MIN_DISTANCE, EnvConfig, RewardWeights
 from tyrewear_gym.physics.constants import M_PER_KM
 from tyrewear_gym.road import Route
 from tyrewear_gym.studies.speed_profile import DEFAULT_DS_M, DEFAULT_DV_MPS, SpeedProfile
@@ -65,6 +65,34 @@ SAME_TIME_RTOL: float = 1e-9
 #: A requested trip time with no driven optimum this close (relative; the issue's tolerance
 #: of trip time) gets one, aimed at it: the gap then rests on a drive, not on interpolation.
 AIM_RTOL: float = 0.005
+
+
+#: The distance a wear rate divides by is at least this fraction of the finish distance (and
+#: at most the env's floor, :data:`~tyrewear_gym.envs.EPISODE_WEAR_RATE_MIN_DISTANCE`): a car
+#: that finished has driven more, so its rate is over what it drove, on any route.
+RATE_FLOOR_OF_FINISH: float = 0.5
+
+
+def rate_distance_m(distance_m: float, finish_distance_m: float = math.inf) -> float:
+    """The distance (m) a wear rate divides by: the distance driven, but at least
+    ``min(EPISODE_WEAR_RATE_MIN_DISTANCE, RATE_FLOOR_OF_FINISH * finish_distance_m)``.
+
+    The floor keeps the rate of a car that stalled at the start finite (it wore a little over
+    no distance), as the observation's ``episode_wear_rate`` does. It is capped by the finish
+    distance so that it never bites on a finished trip: a floor of 100 m on a 10 m route made
+    every episode's wear per km a tenth of the real one while the front's points divided by
+    the real distance (the optimum's own row got a gap of -90 %). Both sides use this."""
+    floor = min(EPISODE_WEAR_RATE_MIN_DISTANCE, RATE_FLOOR_OF_FINISH * finish_distance_m)
+    return max(float(distance_m), floor)
+
+
+def wear_per_km(wear_mm3: float | np.ndarray, distance_m: float,
+                finish_distance_m: float = math.inf) -> float | np.ndarray:
+    """Wear per km (mm^3/km) of ``wear_mm3`` worn over ``distance_m`` on a trip to
+    ``finish_distance_m`` (m; inf: unknown, the env's floor of 100 m): over
+    :func:`rate_distance_m`. The one definition of wear per km that episodes and the front's
+    driven points share, so that a gap compares like with like."""
+    return wear_mm3 / (rate_distance_m(distance_m, finish_distance_m) / M_PER_KM)
 
 
 class FrontUnavailable(ValueError):
@@ -202,11 +230,13 @@ class DrivenPoint:
     distance_m: float
     success: bool
     profile: SpeedProfile = dataclasses.field(repr=False, compare=False)
+    finish_distance_m: float = math.inf
 
     @property
     def wear_per_km(self) -> float:
-        """Driven wear of the four tyres per km, mm^3/km."""
-        return self.wear_mm3 / (self.distance_m / M_PER_KM)
+        """Driven wear of the four tyres per km, mm^3/km (:func:`wear_per_km`, as an
+        episode's)."""
+        return float(wear_per_km(self.wear_mm3, self.distance_m, self.finish_distance_m))
 
     @property
     def predicted_wear_per_km(self) -> float:
@@ -417,8 +447,21 @@ class Planner:
         return self._controller.predict(obs, state, episode_start, deterministic)
 
 
+#: Trip times (s) asked of the optimiser are the same solve when equal to this many decimals.
+SOLVE_DECIMALS: int = 6
+
+
+def solve_key(trip_time: float) -> float:
+    """The key of a trip-time solve: everything else it depends on (the conditions, the grid)
+    is its builder's, so equal trip times are one solve and one drive."""
+    return round(float(trip_time), SOLVE_DECIMALS)
+
+
 class _Builder:
-    """The growing front of one :class:`Conditions`."""
+    """The growing front of one :class:`Conditions`. Every solve is cached by its trip time
+    (:func:`solve_key`) and every profile driven once: a target asked again (the extensions
+    towards a trip time the optimiser cannot reach, each new request for the same optimum's
+    row) costs nothing."""
 
     def __init__(self, conditions: Conditions, settings: FrontSettings) -> None:
         self.conditions = conditions
@@ -427,7 +470,10 @@ class _Builder:
         self.notes: list[str] = []
         self.solve_s = 0.0
         self.drive_s = 0.0
+        self.solves = 0
         self._problem: Problem | None = None
+        self._solved: dict[float, SpeedProfile | None] = {}
+        self._driven: dict[float, DrivenPoint] = {}
         self.unavailable: str | None = None
 
     def problem(self) -> Problem:
@@ -440,19 +486,31 @@ class _Builder:
                            tuple(self.notes))
 
     def solve(self, trip_time: float) -> SpeedProfile | None:
+        """The optimum of ``trip_time`` (s), or None (noted) if the optimiser has none; each
+        trip time solved once."""
+        key = solve_key(trip_time)
+        if key in self._solved:
+            return self._solved[key]
         start = time.perf_counter()
         try:
-            return self.problem().optimise(trip_time, None)
+            profile = self.problem().optimise(trip_time, None)
         except FrontUnavailable:
             raise
         except ValueError as exc:
             self.notes.append(f"trip_time={trip_time:.6g} s: {exc}")
-            return None
+            profile = None
         finally:
             self.solve_s += time.perf_counter() - start
+        self.solves += 1
+        self._solved[key] = profile
+        return profile
 
     def add(self, env: gym.Env, seed: int, options: Mapping[str, Any] | None,
             trip_time: float) -> DrivenPoint | None:
+        """The driven point of ``trip_time``'s optimum (solved and driven once), or None."""
+        key = solve_key(trip_time)
+        if key in self._driven:
+            return self._driven[key]
         profile = self.solve(trip_time)
         if profile is None:
             return None
@@ -460,8 +518,10 @@ class _Builder:
         trip = drive(env, seed, options, profile, self.conditions.finish_distance_m)
         self.drive_s += time.perf_counter() - start
         point = DrivenPoint(trip_time, profile.trip_time_s, profile.total_wear_mm3, trip.time_s,
-                            trip.wear_mm3, trip.distance_m, trip.finished, profile)
+                            trip.wear_mm3, trip.distance_m, trip.finished, profile,
+                            finish_distance_m=self.conditions.finish_distance_m)
         self.points.append(point)
+        self._driven[key] = point
         if not trip.finished:
             self.notes.append(f"the optimum of {trip_time:.6g} s did not finish in the env")
         return point
@@ -499,8 +559,9 @@ class _Builder:
             slowest = max(done, key=lambda p: p.trip_time_s)
             # The drive takes a little longer than its prediction: scale the prediction.
             target = slowest.predicted_trip_time_s * hi / slowest.trip_time_s * (1.0 + s.margin)
-            if self.add(env, seed, options, target) is None:
-                break
+            point = self.add(env, seed, options, target)
+            if point is None or not point.trip_time_s > slowest.trip_time_s:
+                break  # no slower drive to be had: the same target would come again
 
 
 class OptimumFronts:
@@ -527,6 +588,12 @@ class OptimumFronts:
 
     @property
     def solves(self) -> int:
+        """The optimiser's solves so far (each distinct trip time of a front once)."""
+        return sum(b.solves for b in self._builders.values())
+
+    @property
+    def drives(self) -> int:
+        """The optima driven in the env so far (each once)."""
         return sum(len(b.points) for b in self._builders.values())
 
     def _builder(self, env: gym.Env, seed: int,
@@ -561,7 +628,7 @@ class OptimumFronts:
         trip time asked of the optimiser follows from the front's (driven, predicted) pairs;
         below the fastest drive it is the fastest profile (noted)."""
         front = self.front(env, seed, options, [trip_time])
-        key = (front.conditions, round(float(trip_time), 6))
+        key = (front.conditions, solve_key(trip_time))
         b = self._builders[front.conditions]
         if key in self._optima:
             return self._optima[key].profile, ""
@@ -579,11 +646,14 @@ class OptimumFronts:
         profile = b.solve(front.predicted_time_for(trip_time))
         if profile is None:
             raise FrontUnavailable(b.notes[-1])
-        self._optima[key] = DrivenPoint(trip_time, profile.trip_time_s, profile.total_wear_mm3,
-                                        math.nan, math.nan, math.nan, False, profile)
+        self._optima[key] = DrivenPoint(
+            target_trip_time_s=trip_time, predicted_trip_time_s=profile.trip_time_s,
+            predicted_wear_mm3=profile.total_wear_mm3, trip_time_s=math.nan,
+            wear_mm3=math.nan, distance_m=math.nan, success=False, profile=profile,
+            finish_distance_m=front.conditions.finish_distance_m)
         return profile, ""
 
 
 __all__ = ["Conditions", "DrivenFront", "DrivenPoint", "FrontSettings", "FrontUnavailable",
            "Gap", "OptimumFronts", "Planner", "drive", "nondominated", "profile_controller",
-           "reward_time_weight", "unplannable"]
+           "rate_distance_m", "reward_time_weight", "unplannable", "wear_per_km"]

@@ -313,21 +313,31 @@ class TeacherRehearsal:
     algorithm's own update; without them PPO fine-tuning forgot parts of the clone (module
     docstring).
 
-    ``obs`` must be what the policy sees (scaled by the training VecNormalize, if any, as it
-    was when they were taken)."""
+    ``obs`` are what the policy sees, or, with ``normalize`` (the training VecNormalize's
+    ``normalize_obs``), the raw observations that it scales at every step: its running
+    statistics keep adapting during RL, and a rehearsal on observations scaled by the
+    statistics of the start would pull the policy towards inputs it no longer sees."""
 
     def __init__(self, policy: ActorCriticPolicy, obs: np.ndarray, actions: np.ndarray,
-                 cfg: TeacherConfig, seed: int) -> None:
+                 cfg: TeacherConfig, seed: int,
+                 normalize: Callable[[np.ndarray], np.ndarray] | None = None) -> None:
         self.policy = policy
-        self.x = torch.as_tensor(obs, dtype=torch.float32)
+        self.obs = np.asarray(obs, dtype=np.float32)
+        self.normalize = normalize
         self.y = torch.as_tensor(actions, dtype=torch.float32)
         self.cfg = cfg
         self.generator = torch.Generator().manual_seed(seed)
         self.optimiser = _optimiser(policy, cfg)
 
+    @property
+    def x(self) -> torch.Tensor:
+        """The demonstrations' observations as the policy sees them now."""
+        seen = self.obs if self.normalize is None else self.normalize(self.obs)
+        return torch.as_tensor(np.asarray(seen), dtype=torch.float32)
+
     def step(self) -> float:
         """One rehearsal; the mean squared error over its minibatches."""
-        draws = torch.randint(self.x.shape[0], (self.cfg.rehearsal, self.cfg.batch_size),
+        draws = torch.randint(self.obs.shape[0], (self.cfg.rehearsal, self.cfg.batch_size),
                               generator=self.generator)
         return _fit(self.policy, self.optimiser, self.x, self.y, draws)
 
@@ -378,12 +388,27 @@ def steering_gain_of(venv: VecEnv | None) -> SteeringGain | None:
     return None
 
 
+def vecnormalize_of(venv: VecEnv | None) -> VecNormalize | None:
+    """The VecNormalize in a training VecEnv's chain of wrappers (train.py's is the outermost;
+    rl-baselines3-zoo's too), or None: what scales the observations the policy sees."""
+    while isinstance(venv, VecEnvWrapper):
+        if isinstance(venv, VecNormalize):
+            return venv
+        venv = venv.venv
+    return None
+
+
 def teach(model: BaseAlgorithm, config: EnvConfig, cfg: TeacherConfig, seed: int,
           clone_policy: bool = True) -> Lesson:
     """Clone ``model`` from ``cfg.teacher`` (module docstring); returns the :class:`Lesson`.
     ``config``: the env the model trains on (its randomised starts are left out: the
     demonstrations start from rest). ``clone_policy=False`` only drives the demonstrations
-    and makes the rehearsal (a resumed run, whose policy was cloned when it started)."""
+    and makes the rehearsal (a resumed run, whose policy was cloned when it started).
+
+    Under a training VecNormalize that normalises observations, its running statistics first
+    take in the demonstrations' observations (a new run only: a resumed run's are its own),
+    and the fit and the rehearsal scale them by the statistics of the moment, so the policy is
+    fitted on the inputs it will see."""
     start = time.perf_counter()
     policy = _check_policy(model)
     demo_config = config.replace(randomisation=dataclasses.replace(
@@ -402,10 +427,20 @@ def teach(model: BaseAlgorithm, config: EnvConfig, cfg: TeacherConfig, seed: int
     steering = steering_gain_of(train_env)
     if steering is not None:  # the policy's steering action, which the gain makes the env's
         actions = steering_gain_inverse(steering, obs, actions)
-    if isinstance(train_env, VecNormalize):
-        obs = train_env.normalize_obs(obs)
-    loss = clone(model, obs, actions, cfg, seed) if clone_policy else float("nan")
-    rehearsal = TeacherRehearsal(policy, obs, actions, cfg, seed) if cfg.rehearsal else None
+    normalizer = vecnormalize_of(train_env)
+    normalize = None
+    if normalizer is not None and normalizer.norm_obs:
+        if clone_policy and normalizer.training:
+            # Fitted on the initial statistics (mean 0, variance 1), the clone would be fitted
+            # to inputs the policy never sees once they adapt (its torque's RMS error went
+            # from 0.07 to 0.39): first let them take in the demonstrations, as they will
+            # take in RL's observations of the same driving.
+            normalizer.obs_rms.update(obs)
+        normalize = normalizer.normalize_obs
+    seen = normalize(obs) if normalize is not None else obs
+    loss = clone(model, seen, actions, cfg, seed) if clone_policy else float("nan")
+    rehearsal = (TeacherRehearsal(policy, obs, actions, cfg, seed, normalize=normalize)
+                 if cfg.rehearsal else None)
     return Lesson(TeacherResult(demo.steps, demo.episodes, demo.finished, loss,
                                 time.perf_counter() - start), rehearsal)
 

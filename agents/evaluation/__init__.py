@@ -7,7 +7,8 @@ air as driven in the environment (:mod:`agents.optimum`); :func:`summarise` (:mo
 turns the episodes into the table's rows (mean and standard deviation over episodes);
 :func:`write_outputs` (:mod:`.outputs`) writes the tables (CSV, Markdown) and the figures
 through the studies' report layer (:mod:`tyrewear_gym.studies.report`). The agents themselves,
-built-in or trained, come from :mod:`.models`. ``evaluate.py`` and ``benchmarks/agents.py``
+built-in or trained, come from :mod:`.models`; the env they share is the trained models' own
+(:mod:`.settings`). ``evaluate.py`` and ``benchmarks/agents.py``
 both use these.
 """
 
@@ -27,11 +28,13 @@ from .models import (
     profile_agent,
 )
 from .outputs import write_outputs
+from .settings import EnvSettingsConflict, evaluation_env_kwargs
 from .suite import evaluate_agents
 from .tables import (
     COLUMNS,
     EPISODE_COLUMNS,
     Row,
+    env_settings_markdown,
     episode_values,
     gap_notes_markdown,
     markdown_table,
@@ -59,10 +62,13 @@ __all__ = [
     "COLUMNS",
     "EPISODE_COLUMNS",
     "episode_values",
+    "env_settings_markdown",
     "Row",
     "summarise",
     "markdown_table",
     "gap_notes_markdown",
     "print_table",
     "write_outputs",
+    "EnvSettingsConflict",
+    "evaluation_env_kwargs",
 ]

@@ -11,11 +11,11 @@ import gymnasium as gym
 import numpy as np
 
 import tyrewear_gym
-from tyrewear_gym.envs import EPISODE_WEAR_RATE_MIN_DISTANCE
 from tyrewear_gym.physics import projected_life, tread_depth
 from tyrewear_gym.physics.constants import M_PER_KM, MM3_PER_M3
 from tyrewear_gym.road import Route, random_route
 
+from ..optimum import rate_distance_m, wear_per_km
 from ..routes import RANDOM_ROUTE
 from .models import Agent
 
@@ -29,7 +29,9 @@ class Episode:
     life of each tyre at this episode's mean wear rate, km (4). seed: the reset's seed.
     route: the route's name. payload_kg: kg over the car's own mass. air_temperature_K: K.
     wear_gap_to_optimum: % over the optimum as driven at this episode's trip time (NaN where
-    not measured, ``gap_note`` says why; :mod:`agents.optimum`).
+    not measured, ``gap_note`` says why; :mod:`agents.optimum`). finish_distance_m: the
+    episode's finish distance, m (inf: unknown), which bounds the floor of its wear rate's
+    distance (:func:`agents.optimum.wear_per_km`).
     """
 
     distance: np.ndarray
@@ -47,18 +49,19 @@ class Episode:
     air_temperature_K: float = math.nan
     wear_gap_to_optimum: float = math.nan
     gap_note: str = ""
+    finish_distance_m: float = math.inf
 
     @property
     def km(self) -> float:
-        """The distance driven, km, at least the env's floor for a wear rate (a car that
-        stalled at the start has worn a little over no distance: its rate must stay finite and
-        mean something, as the observation's ``episode_wear_rate`` does)."""
-        return max(float(self.distance[-1]), EPISODE_WEAR_RATE_MIN_DISTANCE) / M_PER_KM
+        """The distance a wear rate divides by, km: the distance driven, with a floor that
+        keeps a stalled car's rate finite and never bites on a finished trip
+        (:func:`agents.optimum.rate_distance_m`, as the front's points)."""
+        return rate_distance_m(float(self.distance[-1]), self.finish_distance_m) / M_PER_KM
 
     @property
     def wear_per_km(self) -> np.ndarray:
-        """mm^3 per km of each tyre (4), over at least 100 m."""
-        return self.wear_mm3[-1] / self.km
+        """mm^3 per km of each tyre (4) (:func:`agents.optimum.wear_per_km`)."""
+        return wear_per_km(self.wear_mm3[-1], float(self.distance[-1]), self.finish_distance_m)
 
     @property
     def life_km(self) -> np.ndarray:
@@ -94,7 +97,8 @@ def run_episode(agent: Agent, env: gym.Env, seed: int, record_frames: bool = Fal
     base = env.unwrapped
     payload = float(base.batch.cars.mass[0]) - base.config.vehicle.mass
     conditions = {"seed": seed, "route": base.config.route.name, "payload_kg": payload,
-                  "air_temperature_K": float(info["air_temperature"])}
+                  "air_temperature_K": float(info["air_temperature"]),
+                  "finish_distance_m": float(base.config.finish_distance)}
     rows: list[tuple[float, float, np.ndarray, np.ndarray]] = []
     frames = []
     ret, state, start = 0.0, None, np.ones(1, dtype=bool)

@@ -17,7 +17,7 @@ from tyrewear_gym.drivers import CruiseController, EcoController, ProfileControl
 from tyrewear_gym.envs import LAYOUT, OBS_SIZE, make_config
 
 from ..artefact import CONFIG_ENTRY, VECNORMALIZE_ENTRY, read_embedded
-from ..config import ALGORITHMS, Hyperparams, parse_hyperparams
+from ..config import ALGORITHMS, Hyperparams, merged, parse_hyperparams
 from ..optimum import FrontSettings, Planner
 from ..wrappers import residual_action, steering_gain_action
 
@@ -48,7 +48,8 @@ class TrainedAgent:
 
     Normalises raw observations with the VecNormalize statistics saved beside the model and
     adds the policy's correction to the base controller when the run was residual (or applies
-    its steering gain when it drove alone through one).
+    its steering gain when it drove alone through one). ``env_kwargs``: the env settings it
+    was trained with, which evaluation drives it in (:mod:`.settings`).
     """
 
     model: Any
@@ -57,6 +58,7 @@ class TrainedAgent:
     epsilon: float = 1e-8
     hyperparams: Hyperparams | None = None
     path: Path | None = None
+    env_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def __post_init__(self) -> None:
         residual = self.hyperparams.residual if self.hyperparams else None
@@ -133,6 +135,23 @@ def _obs_statistics(model_path: Path, embedded: bytes | None) -> Any:
         return pickle.load(f)
 
 
+def _trained_env_kwargs(model_path: Path, run: Mapping[str, Any], hp: Hyperparams,
+                        source: str) -> dict[str, Any]:
+    """The env settings a model was trained with: its hyperparameters' ``env_kwargs`` under its
+    run's own, merged key by key (as :func:`agents.config.run_env_kwargs` made them)."""
+    own = run["train"].get("env_kwargs") or {}
+    if not isinstance(own, Mapping):
+        raise ModelLoadError(f"model {model_path}: {source}: train.env_kwargs={own!r}: expected "
+                             "a mapping of TyreWear-v0 arguments")
+    env_kwargs = merged(hp.env_kwargs, own)
+    try:
+        make_config(route="straight", **env_kwargs)
+    except (TypeError, ValueError) as exc:
+        raise ModelLoadError(f"model {model_path}: {source}: its env settings {env_kwargs!r} "
+                             f"are not this environment's ({exc})") from None
+    return env_kwargs
+
+
 def load_trained_agent(path: str | Path) -> TrainedAgent:
     """A :class:`TrainedAgent` from ``model.zip``; every failure names the file.
 
@@ -155,6 +174,7 @@ def load_trained_agent(path: str | Path) -> TrainedAgent:
             f"{names}); this environment's is {LAYOUT.names}")
     algo = run["train"]["algo"]
     hp = parse_hyperparams(algo, run["hyperparams"], source=source)
+    env_kwargs = _trained_env_kwargs(model_path, run, hp, source)
     try:
         model = ALGORITHMS[algo].load(str(model_path), device="cpu")
     except Exception as exc:  # noqa: BLE001 (SB3 raises many kinds on a damaged file)
@@ -172,7 +192,7 @@ def load_trained_agent(path: str | Path) -> TrainedAgent:
     obs_rms, clip_obs, eps = None, 10.0, 1e-8
     if vn is not None and vn.norm_obs:
         obs_rms, clip_obs, eps = vn.obs_rms, vn.clip_obs, vn.epsilon
-    return TrainedAgent(model, obs_rms, clip_obs, eps, hp, model_path)
+    return TrainedAgent(model, obs_rms, clip_obs, eps, hp, model_path, env_kwargs)
 
 
 def make_agent(name: str, seed: int = 0, settings: FrontSettings | None = None) -> Agent:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -16,6 +17,7 @@ from .tables import (
     EPISODE_COLUMNS,
     FRONT_KEYS,
     Row,
+    env_settings_markdown,
     episode_rows,
     front_rows,
     gap_notes_markdown,
@@ -112,9 +114,11 @@ def write_video(name: str, frames: Sequence[np.ndarray], out: Path, fps: int = 1
 
 def write_outputs(results: Mapping[str, Sequence[Episode]], out: str | Path,
                   figures: bool = True, fronts: OptimumFronts | None = None,
+                  env_kwargs: Mapping[str, Any] | None = None,
                   ) -> tuple[list[Row], dict[str, Path]]:
     """Tables (``summary.csv``/``.md``, ``episodes.csv``/``.md``, with ``fronts`` also
-    ``fronts.csv``), figures and videos of ``results`` under ``out``."""
+    ``fronts.csv``), figures and videos of ``results`` under ``out``. ``summary.md`` says the
+    ``env_kwargs`` every episode was driven in."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     rows = summarise(results)
@@ -122,7 +126,8 @@ def write_outputs(results: Mapping[str, Sequence[Episode]], out: str | Path,
              "episodes": out / "episodes.csv", "episodes_markdown": out / "episodes.md"}
     write_csv(rows, files["csv"])
     notes = gap_notes_markdown(rows)
-    files["markdown"].write_text(markdown_table(rows) + "\n" + (f"\n{notes}\n" if notes else ""))
+    files["markdown"].write_text(markdown_table(rows) + "\n\n" + env_settings_markdown(env_kwargs)
+                                 + "\n" + (f"\n{notes}\n" if notes else ""))
     per_episode = episode_rows(results)
     report.write_csv(files["episodes"], per_episode, [c.key for c in EPISODE_COLUMNS])
     files["episodes_markdown"].write_text(

@@ -12,6 +12,7 @@ from ..optimum import OptimumFronts
 from .episodes import Episode, episode_options, make_env, run_episode
 from .gaps import measure_gaps
 from .models import Agent
+from .settings import evaluation_env_kwargs
 
 
 def evaluate_agents(agents: Mapping[str, Agent], route: str | Route = "country",
@@ -24,7 +25,12 @@ def evaluate_agents(agents: Mapping[str, Agent], route: str | Route = "country",
 
     With ``fronts``, every episode's gap to the optimum is measured (:func:`measure_gaps`);
     ``optimum_at`` (an agent's label or a trip time in s) adds the optimum's own row.
+
+    The env is the trained models' own, with ``env_kwargs`` over it
+    (:func:`~.settings.evaluation_env_kwargs`, which refuses settings that conflict with a
+    model's, and models trained under different settings side by side).
     """
+    env_kwargs = evaluation_env_kwargs(agents, env_kwargs, route)
     results: dict[str, list[Episode]] = {}
     for name, agent in agents.items():
         env = make_env(route, env_kwargs, video, seed)

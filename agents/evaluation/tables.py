@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 
 from tyrewear_gym.studies import report
 from tyrewear_gym.studies.report import Column, mean_std_cell
@@ -117,6 +118,16 @@ def gap_notes_markdown(rows: Sequence[Row]) -> str:
              f"{r.gap_notes[0] or 'not measured'}" for r in rows if r.gap_notes]
     return "\n".join(["Gaps not measured (`episodes.csv` has every episode's reason):", "",
                       *lines]) if lines else ""
+
+
+def env_settings_markdown(env_kwargs: Mapping[str, Any] | None) -> str:
+    """The env settings every row was driven in (the trained models' own, with
+    ``--env-kwargs`` over them: :mod:`.settings`), one line, so that a table says what its
+    episodes were."""
+    shown = yaml.safe_dump(dict(env_kwargs or {}), default_flow_style=True,
+                           sort_keys=True).strip()
+    return (f"Env settings (every agent, the same episodes): `{shown}` "
+            "(the trained models' own, with `--env-kwargs` over them; `{}`: the defaults)")
 
 
 #: Keys of ``summary.csv``: agent, episodes, then each column's mean and standard deviation.

@@ -137,3 +137,129 @@ def test_model_of_another_layout_is_refused(tmp_path):
     with pytest.raises(ModelLoadError, match=f"observation layout .*{CONFIG_ENTRY}"):
         load_trained_agent(other / "model.zip")
     assert load_trained_agent(run / "model.zip").path == run / "model.zip"
+
+
+# -- a model's own env settings (issue 29 item 3) ----------------------------------------------
+@pytest.fixture(scope="module")
+def slip_model(tmp_path_factory):
+    """A model trained with ``action_mode=slip control_period=0.2`` (a few steps)."""
+    from agents.config import TrainConfig
+    from agents.training import train
+
+    out = tmp_path_factory.mktemp("slip") / "run"
+    return train(TrainConfig(algo="ppo", route="straight", timesteps=64, n_envs=1,
+                             out=str(out), residual=False,
+                             env_kwargs={"action_mode": "slip", "control_period": 0.2,
+                                         "time_limit": 3.0},
+                             checkpoint_freq=64, eval_freq=64, eval_episodes=1,
+                             hyperparams_overrides={"n_steps": 64, "batch_size": 64,
+                                                    "n_epochs": 1,
+                                                    "policy_kwargs": {"net_arch": [4]}},
+                             progress_bar=False)).model_path
+
+
+def test_a_model_is_evaluated_in_the_env_settings_it_was_trained_with(slip_model, tmp_path):
+    """It was driven in torque mode at 0.1 s steps, with no warning."""
+    from agents.evaluation import evaluate_agents, evaluation_env_kwargs
+
+    agent = load_trained_agent(slip_model)
+    trained = {"action_mode": "slip", "control_period": 0.2, "time_limit": 3.0}
+    assert agent.env_kwargs.items() >= trained.items()
+    # The plain hyperparameters' rolling starts and 3 s stall rule are training's: evaluation
+    # draws its own episodes (from rest), the same for every agent.
+    assert agent.env_kwargs["stall_grace"] == 3.0 and "randomisation" in agent.env_kwargs
+    assert evaluation_env_kwargs({"slip": agent}, {}, "straight") == trained
+    assert evaluation_env_kwargs({"slip": agent}, {"randomisation": {}}, "straight") == {
+        **trained, "randomisation": {}}
+    (ep,) = evaluate_agents({"slip": agent}, route="straight", episodes=1, seed=0)["slip"]
+    assert ep.time == pytest.approx(0.2 * len(ep.distance))  # 0.2 s steps
+    out = tmp_path / "o"
+    assert evaluate_main(["--agents", str(slip_model), "--route", "straight", "--episodes", "1",
+                          "--no-gap", "--no-figures", "--out", str(out),
+                          "--env-kwargs", "control_period=0.2", "laps=1"]) == 0
+    summary = (out / "summary.md").read_text()
+    assert "action_mode: slip" in summary and "control_period: 0.2" in summary
+
+
+@pytest.mark.parametrize(("pairs", "message"), [
+    (["control_period=0.1"], "--env-kwargs control_period=0.1 conflicts with model {model}, "
+                             "trained with control_period=0.2"),
+    (["action_mode=torque"], "--env-kwargs action_mode='torque' conflicts with model "
+                             "{model}, trained with action_mode='slip'"),
+    (["reward.wear=0.5"], "--env-kwargs reward.wear=0.5 conflicts with model {model}, "
+                          "trained with reward.wear={default_wear}"),
+])
+def test_an_env_kwargs_override_that_conflicts_with_the_models_is_refused(
+        slip_model, capsys, tmp_path, pairs, message):
+    from tyrewear_gym.envs import RewardWeights
+
+    out = tmp_path / "o"
+    _fails(capsys, ["--agents", str(slip_model), "--route", "straight", "--out", str(out),
+                    "--env-kwargs", *pairs],
+           message.format(model=slip_model, default_wear=RewardWeights().wear),  # the model's
+           main=evaluate_main)
+    assert not out.exists()
+
+
+def test_models_of_different_env_settings_are_not_evaluated_side_by_side():
+    from agents.evaluation import EnvSettingsConflict, TrainedAgent, evaluation_env_kwargs
+
+    slow = TrainedAgent(None, env_kwargs={"control_period": 0.2}, path="a/model.zip")
+    plain = TrainedAgent(None, env_kwargs={}, path="b/model.zip")
+    with pytest.raises(EnvSettingsConflict, match=r"model a/model.zip and model b/model.zip "
+                       r"were trained with different env settings \(control_period=0.2 "
+                       r"against control_period=0.1\)"):
+        evaluation_env_kwargs({"a": slow, "b": plain}, {}, "straight")
+    # The default given explicitly is the same setting; the threads step nothing differently.
+    same = TrainedAgent(None, env_kwargs={"control_period": 0.1, "threads": 2})
+    assert evaluation_env_kwargs({"b": plain, "c": same}, {}, "straight") == {}
+    assert evaluation_env_kwargs({"a": slow}, {"threads": 1}, "straight") == {
+        "control_period": 0.2, "threads": 1}
+
+
+def test_a_torque_controller_is_refused_in_a_models_slip_env():
+    from agents.evaluation import EnvSettingsConflict, TrainedAgent, evaluation_env_kwargs
+    from tyrewear_gym.drivers import CruiseController, RandomAgent
+
+    slip = TrainedAgent(None, env_kwargs={"action_mode": "slip"}, path="s/model.zip")
+    with pytest.raises(EnvSettingsConflict, match="agent 'cruise' drives torque actions, but "
+                       "the evaluation's env has action_mode='slip' \\(from model s/model.zip"):
+        evaluation_env_kwargs({"s": slip, "cruise": CruiseController()}, {}, "straight")
+    assert evaluation_env_kwargs({"s": slip, "random": RandomAgent(0)}, {}, "straight") == {
+        "action_mode": "slip"}
+
+
+# -- evaluate.py --out that cannot be written (issue 29 item 12) -------------------------------
+def _no_episode(*args, **kwargs):
+    raise AssertionError("an episode ran before --out was checked")
+
+
+def test_evaluate_refuses_an_out_below_a_file_before_any_episode(capsys, tmp_path,
+                                                                 monkeypatch):
+    monkeypatch.setattr("agents.evaluation.suite.run_episode", _no_episode)
+    afile = tmp_path / "afile"
+    afile.write_text("not a folder")
+    for out in (afile, afile / "sub"):
+        _fails(capsys, ["--route", "straight", "--episodes", "1", "--out", str(out)],
+               f"--out {str(out)!r}: ", main=evaluate_main)
+    assert afile.read_text() == "not a folder"
+
+
+def test_evaluate_refuses_a_folder_it_cannot_write_before_any_episode(capsys, tmp_path,
+                                                                      monkeypatch):
+    """The tests run as root, whom permission bits do not stop: the write probe is made to
+    fail as a read-only folder (or mount) makes it fail."""
+    import errno
+    import os
+
+    def refused(*args, **kwargs):
+        raise PermissionError(errno.EACCES, os.strerror(errno.EACCES))
+
+    monkeypatch.setattr("agents.evaluation.suite.run_episode", _no_episode)
+    monkeypatch.setattr("tyrewear_gym.outputs.tempfile.mkstemp", refused)
+    out = tmp_path / "locked"
+    out.mkdir()
+    _fails(capsys, ["--route", "straight", "--episodes", "1", "--out", str(out)],
+           f"--out {str(out)!r}: {out} cannot be written (Permission denied)",
+           main=evaluate_main)
+    assert list(out.iterdir()) == []

@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import io
+import json
 import math
 from types import SimpleNamespace
 
@@ -24,8 +25,9 @@ from agents.evaluation import (
     summarise,
     write_outputs,
 )
-from agents.optimum import DrivenFront, DrivenPoint
+from agents.optimum import DrivenFront, DrivenPoint, FrontSettings, OptimumFronts, wear_per_km
 from tyrewear_gym.drivers import CruiseController
+from tyrewear_gym.road import load_route
 
 #: The straight at a coarse optimiser grid: the CLI's whole run takes seconds.
 COARSE_FLAGS = ["--route", "straight", "--front-ds", "20", "--front-dv", "1",
@@ -129,6 +131,35 @@ def test_evaluate_with_the_optimum_writes_its_row_and_the_front(tmp_path, capsys
     with open(out / "fronts.csv") as f:
         driven = list(csv.DictReader(f))
     assert len(driven) >= 3 and any(r["on_front"] == "True" for r in driven)
+
+
+def test_a_short_route_divides_wear_by_the_same_distance_on_both_sides(tmp_path):
+    """On a 10 m JSON route, the episodes' wear per km divided by at least 100 m while the
+    front's points divided by the real distance: the optimum's own row had a gap of -90 %
+    (111.8 against 1,118 mm^3/km; issue 29 item 2). One wear per km serves both."""
+    path = tmp_path / "ten.json"
+    path.write_text(json.dumps({"name": "ten", "speed_limit": 20.0,
+                                "segments": [{"type": "straight", "length": 10}]}))
+    fronts = OptimumFronts(FrontSettings(points=3, ds=1.0, dv=0.5))
+    results = evaluate_agents({"cruise": CruiseController()}, route=load_route(path),
+                              episodes=1, seed=0, fronts=fronts, optimum_at="cruise")
+    cruise, own = results["cruise"][0], results[OPTIMUM_LABEL][0]
+    assert cruise.success and own.success
+    # Over the distance it drove: 10 m, not a floor of 100 m.
+    assert float(cruise.wear_per_km.sum()) == pytest.approx(
+        cruise.wear_mm3[-1].sum() / (cruise.distance[-1] / 1000.0))
+    assert abs(own.wear_gap_to_optimum) <= 3.0, own.gap_note
+    (front,) = fronts.fronts
+    fastest = front.front[0]
+    assert fastest.wear_per_km == pytest.approx(
+        float(wear_per_km(fastest.wear_mm3, fastest.distance_m, 10.0)))
+
+
+def test_one_wear_per_km_keeps_a_stalled_cars_rate_finite():
+    assert wear_per_km(1.0, 10.0, 10.0) == pytest.approx(100.0)  # a finished 10 m trip
+    assert wear_per_km(1.0, 0.0, 10.0) == pytest.approx(200.0)  # stalled: half the route
+    assert wear_per_km(1.0, 0.0, 5000.0) == pytest.approx(10.0)  # the env's 100 m floor
+    assert wear_per_km(1.0, 2000.0) == pytest.approx(0.5)
 
 
 def _fails(capsys, argv, message, tmp_path):

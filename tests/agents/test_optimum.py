@@ -7,6 +7,7 @@ fronts are cached by the episode's conditions, and that random routes work.
 
 from __future__ import annotations
 
+import collections
 import math
 from types import SimpleNamespace
 
@@ -180,6 +181,32 @@ def test_random_routes_have_their_own_fronts():
     assert len(fronts.fronts) == 2
     for ep in results["eco"]:
         assert ep.success and math.isfinite(ep.wear_gap_to_optimum), ep.gap_note
+
+
+def test_a_target_asked_again_is_solved_and_driven_once(monkeypatch):
+    """``--optimum-at 300`` on the straight asks for a trip the optimiser cannot reach: the
+    extensions asked the same slowest target again and again (issue 29 item 16: four solves
+    and four drives of one trip time). Solves are cached by their inputs."""
+    from tyrewear_gym.studies.speed_profile.solver import Problem
+
+    asked: collections.Counter = collections.Counter()
+    optimise = Problem.optimise
+
+    def counted(self, trip_time, time_weight):
+        asked[(id(self), trip_time if trip_time is None else round(trip_time, 6),
+               time_weight)] += 1
+        return optimise(self, trip_time, time_weight)
+
+    monkeypatch.setattr(Problem, "optimise", counted)
+    fronts = OptimumFronts(COARSE)
+    results = evaluate_agents({"cruise": CruiseController()}, route="straight", episodes=2,
+                              seed=3, fronts=fronts, optimum_at=300.0, env_kwargs=FIXED)
+    assert asked and max(asked.values()) == 1, asked
+    assert fronts.solves == sum(asked.values())
+    (front,) = fronts.fronts
+    targets = [p.target_trip_time_s for p in front.points]
+    assert len(targets) == len(set(targets)) == fronts.drives
+    assert "the slowest optimum driven" in results[OPTIMUM_LABEL][0].gap_note
 
 
 # --- the planner: the optimum at the reward's own price of a second ------------------------

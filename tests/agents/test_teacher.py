@@ -247,3 +247,48 @@ def test_a_policy_steering_through_the_gain_is_taught_the_teachers_steering():
     np.testing.assert_allclose(gain[inside] * target[inside], want[inside], rtol=1e-5, atol=1e-7)
     np.testing.assert_array_equal(target[~inside], np.sign(want[~inside]))
     assert np.all(np.abs(want[~inside]) > gain[~inside])
+
+
+# -- cloning under VecNormalize (issue 29 item 15) ---------------------------------------------
+def _torque_rms(model: PPO, normalizer: VecNormalize, obs: np.ndarray,
+                actions: np.ndarray) -> float:
+    """RMS error of the policy's mean torque against ``actions`` at raw ``obs``, scaled by
+    ``normalizer``'s statistics as they are now."""
+    x = torch.as_tensor(normalizer.normalize_obs(obs))
+    with torch.no_grad():
+        mean = model.policy.get_distribution(x).distribution.mean.numpy()
+    return float(np.sqrt(np.mean((mean[:, 0] - actions[:, 0]) ** 2)))
+
+
+def test_a_clone_under_vecnormalize_stays_close_once_the_statistics_adapt():
+    """Fitted on VecNormalize's initial statistics (mean 0, variance 1), the cloned torque's
+    RMS error was 0.07 at the start and 0.5 once RL's observations had moved them: the
+    statistics now take in the demonstrations before the fit."""
+    venv = VecNormalize(BatchedVecEnv(2, route="straight"), norm_obs=True, norm_reward=False)
+    model = PPO("MlpPolicy", venv, seed=0, device="cpu", n_steps=64, batch_size=64)
+    teach(model, venv.venv.config, TeacherConfig("cruise", steps=2000, cars=2, epochs=20,
+                                                 rehearsal=0), seed=0)
+    held_out = BatchedVecEnv(2, route="straight")
+    held_out.seed(7)
+    demo = demonstrations(held_out, make_teacher("cruise", venv.venv.config),
+                          TeacherConfig("cruise", steps=1000, cars=2), np.random.default_rng(7))
+    obs, actions = demo.obs.reshape(-1, demo.obs.shape[-1]), demo.actions.reshape(-1, 2)
+    assert _torque_rms(model, venv, obs, actions) < 0.15
+    # The statistics adapt as RL drives the clone (VecNormalize in training mode).
+    seen = venv.reset()
+    for _ in range(500):
+        seen, *_ = venv.step(model.predict(seen, deterministic=True)[0])
+    assert _torque_rms(model, venv, obs, actions) < 0.15
+
+
+def test_the_rehearsal_scales_the_demonstrations_by_the_statistics_of_the_moment():
+    venv = VecNormalize(BatchedVecEnv(1, route="straight"), norm_obs=True, norm_reward=False)
+    model = PPO("MlpPolicy", venv, seed=0, device="cpu", n_steps=64, batch_size=32)
+    rehearsal = teach(model, venv.venv.config, TeacherConfig("cruise", steps=300, cars=1,
+                                                             epochs=1, rehearsal=1),
+                      seed=0).rehearsal
+    np.testing.assert_allclose(rehearsal.x.numpy(), venv.normalize_obs(rehearsal.obs))
+    before = rehearsal.x.numpy().copy()
+    venv.obs_rms.update(rehearsal.obs * 3.0 + 1.0)  # RL moves the statistics
+    np.testing.assert_allclose(rehearsal.x.numpy(), venv.normalize_obs(rehearsal.obs))
+    assert not np.allclose(rehearsal.x.numpy(), before)
