@@ -34,6 +34,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 from tyrewear_gym.checks import check_fields, field, number
 from tyrewear_gym.drivers import CruiseController, EcoController
 from tyrewear_gym.envs.observation import LAYOUT
+from tyrewear_gym.envs.steering import steering_gain
 
 from .optimum import Planner
 
@@ -198,9 +199,7 @@ class SteeringGain:
 
     def gain(self, obs: np.ndarray) -> np.ndarray:
         """The steering gain at each observation's speed, ``(...)`` of ``obs`` ``(..., n)``."""
-        v = LAYOUT.physical(obs, "speed")
-        v0_sq = self.full_range_speed ** 2
-        return v0_sq / (v * v + v0_sq)
+        return steering_gain(LAYOUT.physical(obs, "speed"), self.full_range_speed)
 
 
 def steering_gain_action(gain: SteeringGain, obs: np.ndarray,

@@ -86,6 +86,14 @@ def integer(name: str, value: object, *, ge: int | None = None, le: int | None =
     return n
 
 
+def boolean(name: str, value: object) -> bool:
+    """``True`` or ``False`` (Python or numpy), as a ``bool``; never a number or a string."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ArgumentTypeError(f"{name}={value!r}: expected True or False, not "
+                                f"{type(value).__name__}")
+    return bool(value)
+
+
 def optional(check: Callable[..., Any]) -> Callable[..., Any]:
     """``check`` that also lets ``None`` through."""
     def checked(name: str, value: object, **bounds: Any) -> Any:

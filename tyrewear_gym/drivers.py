@@ -37,6 +37,7 @@ from tyrewear_gym.envs.observation import (
     OBS_SIZE,
     SPEED_LIMIT_PREVIEW_M,
 )
+from tyrewear_gym.envs.steering import steering_gain
 from tyrewear_gym.vehicle import VehicleParams
 
 _VEHICLE = VehicleParams()
@@ -97,6 +98,10 @@ class PathFollower:
     offset_gain: 1/s, Stanley's cross-track gain (1.0: converges in ~1 s at any speed).
     softening_speed: m/s, keeps the cross-track term bounded at standstill (2).
     yaw_damping: rad of steer per rad/s of yaw-rate error (0.05), damps the yaw mode.
+    full_range_speed: m/s, the env's ``steering_full_range_speed`` (``TyreWear-v1``: 6), whose
+        steering action is the angle's share of ``max_steer`` times
+        :func:`~tyrewear_gym.envs.steering.steering_gain`; ``None`` (``TyreWear-v0``): the
+        share alone.
     """
 
     wheelbase: float = _VEHICLE.wheelbase
@@ -106,6 +111,7 @@ class PathFollower:
     offset_gain: float = 1.0
     softening_speed: float = 2.0
     yaw_damping: float = 0.05
+    full_range_speed: float | None = None
 
     def steer(self, x: np.ndarray) -> np.ndarray:
         """Steering action in [-1, 1] for unscaled observations ``x`` (n, OBS_SIZE)."""
@@ -119,7 +125,11 @@ class PathFollower:
                  - np.arctan(self.offset_gain * _column(x, "lateral_offset")
                              / (speed + self.softening_speed))
                  - self.yaw_damping * yaw_error)
-        return np.clip(delta / self.max_steer, -1.0, 1.0)
+        scale = self.max_steer
+        if self.full_range_speed is not None:
+            # The env's gain is at the forward speed as it is, reversing included.
+            scale = scale * steering_gain(_column(x, "speed"), self.full_range_speed)
+        return np.clip(delta / scale, -1.0, 1.0)
 
 
 @dataclasses.dataclass(frozen=True)

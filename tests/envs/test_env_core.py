@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import multiprocessing
 import os
+import pickle
 
 import numpy as np
 import pytest
@@ -179,6 +180,20 @@ def test_a_forked_child_steps_on_threads_of_its_own():
         # The child inherits the pool object without its threads: a step there must not hang.
         child = pool.apply_async(_step_and_hash, (env,)).get(timeout=60)
     assert child == _step_and_hash(env)
+
+
+def test_a_pickled_batch_gives_the_kernels_the_types_it_had():
+    # A writable copy of the read-only route table is another numba type: every worker of an
+    # AsyncVectorEnv (or the child above) would compile the step again, ~100 s on 2 cores
+    # with a cold cache, and the child above timed out.
+    import numba
+
+    env = TyreWearVectorEnv(num_envs=2, route="straight")
+    env.reset(seed=0)
+    copy = pickle.loads(pickle.dumps(env))
+    for name, a, b in zip(env.batch.buffers._fields, env.batch.buffers, copy.batch.buffers,
+                          strict=True):
+        assert numba.typeof(a) == numba.typeof(b), name
 
 
 def _step_and_hash(env):

@@ -15,7 +15,7 @@ from tyrewear_gym.vehicle import state as vs
 
 RULES = RulesConsts(verge_width=2.0, stall_speed=0.5, stall_grace=10.0)
 FINISH, TIME_LIMIT, HALF_WIDTH = 1000.0, 300.0, 3.5
-RW = RewardWeights().consts()
+RW = RewardWeights(lane=100.0).consts()
 PERIOD = 0.1
 
 
@@ -77,13 +77,13 @@ def test_a_car_standing_still_wears_per_km_over_the_least_step_distance():
 @settings(max_examples=100, deadline=None)
 @given(ds=st.floats(-5.0, 5.0), worn=st.floats(0.0, 1e-7), over=st.floats(0.0, 50.0),
        speed_over=st.floats(-20.0, 20.0), edge=st.floats(0.0, 5.0), left=st.booleans(),
-       stalled=st.booleans(), success=st.booleans())
+       stalled=st.booleans(), success=st.booleans(), drift=st.floats(-4.0, 4.0))
 def test_the_reward_is_the_sum_of_its_terms_each_with_its_sign(ds, worn, over, speed_over, edge,
-                                                               left, stalled, success):
+                                                               left, stalled, success, drift):
     b = _batch(1).buffers
     end = core.EpisodeEnd(edge, left, stalled, success, left or stalled or success, False)
-    core._write_reward(0, b.terms, b.cars, ds, core.TyreToll(worn, over), speed_over, end, RW,
-                       PERIOD)
+    core._write_reward(0, b.terms, b.cars, ds, core.TyreToll(worn, over), speed_over, drift, end,
+                       RW, PERIOD)
     t = dict(zip(core.REWARD_TERMS, b.terms[0]))
     assert t["progress"] == RW.progress * ds
     assert t["time"] == -RW.time * PERIOD
@@ -94,6 +94,7 @@ def test_the_reward_is_the_sum_of_its_terms_each_with_its_sign(ds, worn, over, s
     assert t["off_road"] == (-RW.off_road if left else 0.0)
     assert t["stall"] == (-RW.stall if stalled else 0.0)
     assert t["success"] == (RW.success if success else 0.0)
+    assert t["lane"] == -RW.lane * drift
     total = 0.0
     for value in b.terms[0]:
         total += value

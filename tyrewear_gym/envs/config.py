@@ -14,7 +14,7 @@ from collections.abc import Mapping
 from enum import Enum
 from typing import Any, NamedTuple
 
-from ..checks import check_fields, field, integer, number, optional, value_or_range
+from ..checks import boolean, check_fields, field, integer, number, optional, value_or_range
 from ..physics import TyreParams
 from ..physics.constants import P_ATM
 from ..road import Route, resolve_route
@@ -36,6 +36,9 @@ MAX_SUBSTEP: float = 0.05
 #: 2(3), 2000), keeps that within a second of driving, as a driver's own lag is; stopping the
 #: substeps at the finish instead would move the default env's last step.
 MAX_CONTROL_PERIOD: float = 1.0
+#: Highest ``steering_full_range_speed`` accepted, m/s: above the fastest a car drives (70 m/s,
+#: the highest ``initial_speed``) the gain is ~1 everywhere, the raw angle by another name.
+MAX_FULL_RANGE_SPEED: float = 70.0
 #: Batch size from which ``threads=None`` runs the batched step on every core: below it,
 #: handing parts to threads costs more than the second core saves (on 2 cores, 512 cars ran
 #: 0.8x as fast on two threads as on one, 1024 cars 1.03-1.2x; ``python
@@ -94,6 +97,15 @@ class RewardWeights:
         than the wear an exploring policy causes on its way). 400, as ``off_road``: neither
         way out of an episode may be cheaper than the other.
     success: once, when the car finishes the route.
+    lane: the lane-keeping shaping's scale (0: off; ``TyreWear-v1``: 100). Each step earns
+        ``Phi(after) - Phi(before)`` of the potential ``Phi = -lane (offset / half_width)^2``
+        (Ng, Harada and Russell, ICML 1999): drifting off the centreline costs at once, where
+        otherwise only the verge and the end of the episode tell, and moving back pays the same
+        back. Over an episode the term sums to ``Phi`` at its end (it starts on the
+        centreline), so among finished trips it changes nothing about which is best beyond
+        where on the road the car stops. At 100 it is -100 at the road's edge and -400 at the
+        verge's end (3 m of verge on a 3 m half width), what leaving the road costs
+        (docs/MODEL.md section 13.4).
     """
 
     progress: float = field(0.4, check=number, ge=0.0)
@@ -106,6 +118,7 @@ class RewardWeights:
     off_road: float = field(400.0, check=number, ge=0.0)
     stall: float = field(400.0, check=number, ge=0.0)
     success: float = field(50.0, check=number, ge=0.0)
+    lane: float = field(0.0, check=number, ge=0.0)
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -205,7 +218,18 @@ class EnvConfig:
     stall_speed: m/s; a car slower than this after ``stall_grace`` s has stalled (1: walking
         pace; no built-in route asks a car to stop). 0 turns the rule off.
     stall_grace: s from the start before the stall rule applies (10: a car from rest is
-        moving well before that).
+        moving well before that; ``TyreWear-v1``: 3, docs/MODEL.md section 13.2).
+    steering_full_range_speed: m/s, or ``None`` (default, ``TyreWear-v0``): the torque mode's
+        steering action is then the road-wheel angle as a share of ``max_steer``. Given, the
+        angle is further scaled by :func:`~tyrewear_gym.envs.steering.steering_gain` at the
+        car's forward speed, so that a full action asks about the same lateral acceleration
+        at any speed (``TyreWear-v1``: 6, a full action asks 8.2 m/s^2 at speed on the
+        default car; docs/MODEL.md section 13.3). The slip mode's steering, a slip angle, is
+        already a share of the tyres' grip and is never scaled.
+    steering_follows_road: the torque mode's steering angle is offset by the angle whose
+        kinematic path has the road's curvature under the car (``atan(L kappa)``,
+        :func:`~tyrewear_gym.envs.steering.road_angle`), so that a zero action follows the road
+        (``TyreWear-v1``: True; False, default, ``TyreWear-v0``: a zero action drives straight).
     threads: threads the batched step runs its cars on; ``None`` (default): one below
         :data:`PARALLEL_MIN_CARS` cars, one per core from there (threads cost more than they
         save on small batches). The single env always steps on the calling thread. Any count
@@ -234,6 +258,9 @@ class EnvConfig:
     verge_width: float = field(3.0, check=number, ge=0.0)
     stall_speed: float = field(1.0, check=number, ge=0.0)
     stall_grace: float = field(10.0, check=number, ge=0.0)
+    steering_full_range_speed: float | None = field(None, check=optional(number), gt=0.0,
+                                                    le=MAX_FULL_RANGE_SPEED)
+    steering_follows_road: bool = field(False, check=boolean)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "route", resolve_route(self.route))

@@ -27,13 +27,14 @@ from ..vehicle.dynamics import N_SCRATCH, advance_car, load_transfer_gain
 from ..vehicle.params import N_WHEELS
 from . import observation as ob
 from .config import ActionMode, EnvConfig, RewardWeights, RulesConsts
+from .steering import road_angle_kernel, steering_gain_kernel
 from .threads import batch_threads, run_parts
 
 #: Names of the reward's terms, in the order of :attr:`CarBatch.terms` columns.
 REWARD_TERMS: tuple[str, ...] = ("progress", "time", "wear", "temperature", "speeding",
-                                 "verge", "off_road", "stall", "success")
+                                 "verge", "off_road", "stall", "success", "lane")
 (_T_PROGRESS, _T_TIME, _T_WEAR, _T_TEMPERATURE, _T_SPEEDING, _T_VERGE, _T_OFF_ROAD, _T_STALL,
- _T_SUCCESS) = range(len(REWARD_TERMS))
+ _T_SUCCESS, _T_LANE) = range(len(REWARD_TERMS))
 
 #: Observations are clipped to +-this (slip ratios of a spinning wheel reach hundreds).
 OBS_CLIP: float = 10.0
@@ -69,7 +70,7 @@ _SLOT_CURVATURE, _SLOT_SPEED_LIMIT, _SLOT_GRADE = range(3)
 
 class Cars(NamedTuple):
     """Per-car quantities of the environment beyond the vehicle's state, (n,) each; the rows
-    of one ``(14, n)`` buffer, so the compiled step takes one array for all of them (and
+    of one ``(15, n)`` buffer, so the compiled step takes one array for all of them (and
     indexes it by the ``C_`` rows, as it does the vehicle's buffers).
 
     time: s since the start. progress: m along the route, unwrapped over laps. s_local: m
@@ -78,7 +79,8 @@ class Cars(NamedTuple):
     friction factor under the car (route x road_factor). grade: the road's grade under the
     car, rise over run. odometer: m driven since the start (the speed integrated, at least
     :data:`WEAR_RATE_MIN_SPEED`), for wear per km. reward: last step's. u0, u1: last step's
-    physical controls.
+    physical controls. curvature: the road's under the car, 1/m (the steering's feed-forward,
+    :attr:`~tyrewear_gym.envs.config.EnvConfig.steering_follows_road`).
     """
 
     time: np.ndarray
@@ -95,6 +97,7 @@ class Cars(NamedTuple):
     reward: np.ndarray
     u0: np.ndarray
     u1: np.ndarray
+    curvature: np.ndarray
 
 
 class StepBuffers(NamedTuple):
@@ -134,7 +137,7 @@ SHARED_BUFFERS: tuple[str, ...] = ("consts", "route_table")
 
 
 (C_TIME, C_PROGRESS, C_S_LOCAL, C_OFFSET, C_HEADING_ERROR, C_MASS, C_T_AIR, C_ROAD_FACTOR,
- C_SURFACE, C_GRADE, C_ODOMETER, C_REWARD, C_U0, C_U1) = range(len(Cars._fields))
+ C_SURFACE, C_GRADE, C_ODOMETER, C_REWARD, C_U0, C_U1, C_CURVATURE) = range(len(Cars._fields))
 # Rows of the (3, n) flags buffer and of the (2, n, 4) per-tyre buffer: the wear rate over the
 # last step and the wear before it (from which, and the state, the tyre life is projected when
 # it is asked for: :func:`tyre_life_kernel`).
@@ -195,13 +198,14 @@ def _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, ti
 #: The step's own constants (one batch's, for all its cars): ``mode`` (``TORQUE_MODE`` or
 #: ``SLIP_MODE``), the actions' scales to physical controls, the substep ``dt`` (s) and
 #: ``n_substeps``, ``control_period`` (s), the ``finish`` distance (m) and ``time_limit`` (s),
-#: and the route's scalars (those of :class:`~tyrewear_gym.road.route.RouteArrays` beside its
-#: table).
+#: the route's scalars (those of :class:`~tyrewear_gym.road.route.RouteArrays` beside its
+#: table) and the steering's meaning: its full-range speed, m/s (0: the raw angle), and whether
+#: it is relative to the road (:mod:`.steering`).
 StepConsts = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples natively
     "StepConsts",
     ["mode", "action_scale_0", "action_scale_1", "dt", "n_substeps", "control_period",
      "finish", "time_limit", "route_length", "route_ds", "route_closed", "route_half_width",
-     "route_max_chord"],
+     "route_max_chord", "steering_full_range_speed", "steering_follows_road"],
     module=__name__)
 
 #: Everything constant that :func:`env_step_kernel` takes, packed into one float64 array (one
@@ -210,13 +214,27 @@ StepConsts = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples n
 #: vehicle's slip targets given, so that making it does not search the tyre's force peak).
 STEP_RECORDS = PackedRecords(
     "StepRecords",
-    step=StepConsts(TORQUE_MODE, 1.0, 1.0, 0.02, 5, 0.1, 1.0, 1.0, 1.0, 1.0, False, 1.0, 1.0),
+    step=StepConsts(TORQUE_MODE, 1.0, 1.0, 0.02, 5, 0.1, 1.0, 1.0, 1.0, 1.0, False, 1.0, 1.0,
+                    0.0, False),
     vehicle=VehicleParams(abs_slip=-0.1, tc_slip=0.1).consts(),
     tyre=TyreParams().consts(),
     reward=RewardWeights().consts(),
     rules=RulesConsts(1.0, 1.0, 1.0),
 )
 unpack_step_records = STEP_RECORDS.unpack
+
+
+@kernel_inline
+def steering_target(angle, vx, curvature, st, wheelbase):
+    """The torque mode's road-wheel angle target, rad, from the raw ``angle`` (the action times
+    ``max_steer``) at forward speed ``vx`` (m/s) on a road of ``curvature`` (1/m): scaled by
+    the steering gain and offset by the road's kinematic angle as the step's constants ``st``
+    ask (:mod:`tyrewear_gym.envs.steering`; docs/MODEL.md section 13.3)."""
+    if st.steering_full_range_speed > 0.0:
+        angle *= steering_gain_kernel(vx, st.steering_full_range_speed)
+    if st.steering_follows_road:
+        angle += road_angle_kernel(curvature, wheelbase)
+    return angle
 
 
 @kernel
@@ -262,11 +280,15 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
     for i in range(lo, hi):
         cars[C_U0, i] = min(max(actions[i, 0], -1.0), 1.0) * st.action_scale_0
         cars[C_U1, i] = min(max(actions[i, 1], -1.0), 1.0) * st.action_scale_1
+        if st.mode == TORQUE_MODE:
+            cars[C_U1, i] = steering_target(cars[C_U1, i], scalars[vs.S_VX, i],
+                                            cars[C_CURVATURE, i], st, c.wheelbase)
         for w in range(N_WHEELS):
             tyre_rows[_R_WEAR_BEFORE, i, w] = wheels[vs.W_WEAR, i, w]
         advance_car(scalars, wheels, outputs, i, st.mode, cars[C_U0, i], cars[C_U1, i],
                     cars[C_MASS, i], cars[C_T_AIR, i], cars[C_SURFACE, i], cars[C_GRADE, i],
                     c, tc, dt, lag, n_substeps, w_scr)
+        offset_before = cars[C_OFFSET, i]
         place = _follow_route(i, scalars, cars, hint, ra, control_period)
         tyres = _tyre_toll(i, scalars, wheels, cars, tyre_rows, rw.temperature_threshold,
                            control_period)
@@ -275,9 +297,11 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
         road = sample_profile(ra, place.s)
         cars[C_SURFACE, i] = cars[C_ROAD_FACTOR, i] * road.friction
         cars[C_GRADE, i] = road.grade
+        cars[C_CURVATURE, i] = road.curvature
         end = _episode_end(scalars[vs.S_VX, i], cars[C_PROGRESS, i], cars[C_TIME, i],
                            place.offset, ra.half_width, st.finish, st.time_limit, records.rules)
         _write_reward(i, terms, cars, place.ds, tyres, scalars[vs.S_VX, i] - road.speed_limit,
+                      _lane_drift(offset_before, place.offset, ra.half_width),
                       end, rw, control_period)
         flags[_F_SUCCESS, i], flags[_F_TERMINATED, i] = end.success, end.terminated
         flags[_F_TRUNCATED, i] = end.truncated
@@ -353,10 +377,19 @@ def _episode_end(vx, progress, time, offset, half_width, finish, time_limit, ru)
 
 
 @kernel_inline
-def _write_reward(i, terms, cars, ds, tyres, speed_over_limit, end, rw, control_period):
+def _lane_drift(offset_before, offset_after, half_width):
+    """How much further from the centreline a step took the car, in half widths squared:
+    ``(after / w)^2 - (before / w)^2``, minus the step's change in the lane shaping's potential
+    per unit weight (:attr:`~tyrewear_gym.envs.config.RewardWeights.lane`)."""
+    return (offset_after * offset_after - offset_before * offset_before) / (
+        half_width * half_width)
+
+
+@kernel_inline
+def _write_reward(i, terms, cars, ds, tyres, speed_over_limit, drift, end, rw, control_period):
     """Car ``i``'s reward terms (:data:`REWARD_TERMS`, docs/MODEL.md section 11) and their sum
-    for the step: progress ``ds`` (m), the tyres' toll, the speed over the limit (m/s) and how
-    the episode ends."""
+    for the step: progress ``ds`` (m), the tyres' toll, the speed over the limit (m/s), the
+    lane ``drift`` (:func:`_lane_drift`) and how the episode ends."""
     terms[i, _T_PROGRESS] = rw.progress * ds
     terms[i, _T_TIME] = -rw.time * control_period
     terms[i, _T_WEAR] = -rw.wear * tyres.worn * MM3_PER_M3
@@ -366,6 +399,7 @@ def _write_reward(i, terms, cars, ds, tyres, speed_over_limit, end, rw, control_
     terms[i, _T_OFF_ROAD] = -rw.off_road if end.left_road else 0.0
     terms[i, _T_STALL] = -rw.stall if end.stalled else 0.0
     terms[i, _T_SUCCESS] = rw.success if end.success else 0.0
+    terms[i, _T_LANE] = -rw.lane * drift
     total = 0.0
     for j in range(terms.shape[1]):
         total += terms[i, j]
@@ -429,9 +463,9 @@ def tyre_life_kernel(lo, hi, scalars, wheels, cars, tyre_rows, consts, km, now_k
 
 
 #: Where every car starts: the route's ``pose`` at ``s = 0`` (x, y in m, heading in rad), and its
-#: ``friction`` factor and ``grade`` there.
+#: ``friction`` factor, ``grade`` and ``curvature`` (1/m) there.
 RouteStart = collections.namedtuple(  # noqa: PYI024
-    "RouteStart", ["pose", "friction", "grade"], module=__name__)
+    "RouteStart", ["pose", "friction", "grade", "curvature"], module=__name__)
 
 #: Where a reset's random draws go, for one configuration: ``count`` doubles from each car's
 #: generator, in order the air temperature, then each randomised quantity that is on (its
@@ -498,7 +532,9 @@ class CarBatch:
             control_period=float(config.control_period), finish=float(config.finish_distance),
             time_limit=float(config.episode_time_limit), route_length=float(ra.length),
             route_ds=float(ra.ds), route_closed=bool(ra.closed),
-            route_half_width=float(ra.half_width), route_max_chord=float(ra.max_chord))
+            route_half_width=float(ra.half_width), route_max_chord=float(ra.max_chord),
+            steering_full_range_speed=float(config.steering_full_range_speed or 0.0),
+            steering_follows_road=bool(config.steering_follows_road))
         # The step's constants as STEP_RECORDS packs them (writable like every buffer: a
         # read-only array is another type to numba, and a pickle would not keep the flag).
         self._consts = STEP_RECORDS.pack(step=step, vehicle=config.vehicle.consts(),
@@ -508,7 +544,8 @@ class CarBatch:
         self.threads = batch_threads(n, config.threads)
         self._draws = _reset_draws(config)
         route = config.route
-        self._start = RouteStart(route.pose_at(0.0), route.friction_at(0.0), route.grade_at(0.0))
+        self._start = RouteStart(route.pose_at(0.0), route.friction_at(0.0), route.grade_at(0.0),
+                                 route.curvature_at(0.0))
         self.time_limit = config.episode_time_limit
         self._make_views()
         self.cars.mass[:] = config.vehicle.mass
@@ -559,11 +596,16 @@ class CarBatch:
         return self.tyre_life().now_km
 
     def __getstate__(self) -> dict:
-        # Pickle the buffers only: pickled views would come back as unlinked copies.
-        return {k: v for k, v in self.__dict__.items() if k not in self._VIEWS}
+        # Pickle the buffers only: pickled views would come back as unlinked copies. The route's
+        # arrays come back from the config's route: a pickled copy of its table would be
+        # writable, another type to numba, and a forked or spawned worker would compile every
+        # kernel again (100 s on 2 cores) where it could take them from the parent or the cache.
+        return {k: v for k, v in self.__dict__.items()
+                if k not in self._VIEWS and k != "_route"}
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
+        self._route = self.config.route.arrays
         self._make_views()
 
     def __getattr__(self, name: str) -> np.ndarray:
@@ -623,6 +665,7 @@ class CarBatch:
         self.outputs.fz[idx] = vp.static_wheel_loads * (cars.mass[idx] / vp.mass)[:, None]
         cars.surface[idx] = cars.road_factor[idx] * self._start.friction
         cars.grade[idx] = self._start.grade
+        cars.curvature[idx] = self._start.curvature
         observe_kernel(scalars, wheels, self.outputs.buffer, self._cars, self._tyre_rows,
                        tuple(self._route), idx, cfg.finish_distance, self.time_limit,
                        self.obs)

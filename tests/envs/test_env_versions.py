@@ -1,0 +1,167 @@
+"""The registered interfaces: ``TyreWear-v1`` (the newest) against ``TyreWear-v0``.
+
+v1 departs from v0 only in :data:`~tyrewear_gym.envs.versions.V1_DEFAULTS`: its steering
+action is a share of the steering the car can use at its speed, relative to the road's bend
+under the car (:mod:`tyrewear_gym.envs.steering`), its stall rule applies from 3 s, and it
+shapes the reward for keeping to the lane (docs/MODEL.md section 13).
+"""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import tyrewear_gym
+from tyrewear_gym.envs import make_config
+from tyrewear_gym.envs.steering import steering_gain
+from tyrewear_gym.envs.versions import v1_kwargs
+from tyrewear_gym.vehicle import VehicleParams
+
+ACTIONS = np.random.default_rng(5).uniform(-1.0, 1.0, (120, 2)).astype(np.float32)
+
+
+def _drive(env: gym.Env, seed: int = 3) -> list[np.ndarray]:
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for a in ACTIONS:
+        obs, reward, terminated, truncated, _ = env.step(a)
+        out += [obs, np.array([reward])]
+        if terminated or truncated:
+            break
+    return out
+
+
+def test_v1_is_v0_with_its_two_defaults():
+    v1 = gym.make(tyrewear_gym.LATEST_ENV_ID).unwrapped.config
+    assert v1.steering_full_range_speed == 6.0 and v1.stall_grace == 3.0
+    assert v1.steering_follows_road is True
+    assert v1.reward.lane == 100.0
+    assert v1 == make_config(**v1_kwargs({}))
+    v0 = gym.make(tyrewear_gym.ENV_ID).unwrapped.config
+    assert v0.steering_full_range_speed is None and v0.stall_grace == 10.0
+
+
+def test_the_raw_interface_is_one_keyword_away_and_bit_identical_to_v0():
+    raw = gym.make(tyrewear_gym.LATEST_ENV_ID, steering_full_range_speed=None,
+                   steering_follows_road=False, stall_grace=10.0, reward={"lane": 0.0})
+    for a, b in zip(_drive(raw), _drive(gym.make(tyrewear_gym.ENV_ID)), strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("speed", [0.0, 5.0, 20.0, 35.0])
+@pytest.mark.parametrize("action", [1.0, -0.4])
+def test_v1_steering_is_the_angle_times_the_gain_at_the_cars_speed(speed, action):
+    env = gym.make(tyrewear_gym.LATEST_ENV_ID, route="straight", initial_speed=speed,
+                   steering_follows_road=False)
+    env.reset(seed=0)
+    env.step(np.array([0.0, action], dtype=np.float32))
+    max_steer = VehicleParams().max_steer
+    asked = env.unwrapped.batch.cars.u1[0]
+    expected = float(np.float32(action)) * max_steer * steering_gain(speed, 6.0)
+    assert asked == pytest.approx(expected, rel=1e-12)
+
+
+def test_a_full_v1_action_asks_about_the_same_lateral_acceleration_at_any_speed():
+    # Kinematically a_y = v^2 delta / L; at speed it tends to max_steer v0^2 / L (8.2 m/s^2).
+    car = VehicleParams()
+    limit = car.max_steer * 36.0 / car.wheelbase
+    for v in (15.0, 25.0, 40.0):
+        a_y = v * v * car.max_steer * steering_gain(v, 6.0) / car.wheelbase
+        assert 0.85 * limit < a_y < limit
+
+
+def test_v1_steering_is_relative_to_the_bend_under_the_car():
+    # A zero action asks atan(L kappa) of the road under the car (the oval bends from 190 m).
+    env = gym.make(tyrewear_gym.LATEST_ENV_ID, route="oval")
+    env.reset(seed=0)
+    batch, route = env.unwrapped.batch, env.unwrapped.config.route
+    wheelbase, bends = VehicleParams().wheelbase, 0
+    for _ in range(400):
+        kappa = float(batch.cars.curvature[0])
+        _, _, terminated, truncated, _ = env.step(np.array([0.3, 0.0], dtype=np.float32))
+        assert batch.cars.u1[0] == pytest.approx(math.atan(wheelbase * kappa), abs=1e-12)
+        assert batch.cars.curvature[0] == pytest.approx(
+            route.curvature_at(batch.cars.s_local[0]), abs=1e-9)
+        bends += kappa != 0.0
+        if terminated or truncated:
+            break
+    assert bends > 10
+
+
+def test_slip_mode_steering_is_never_scaled():
+    env = gym.make(tyrewear_gym.LATEST_ENV_ID, action_mode="slip", route="straight",
+                   initial_speed=20.0)
+    env.reset(seed=0)
+    env.step(np.array([0.0, 0.5], dtype=np.float32))
+    assert env.unwrapped.batch.cars.u1[0] == pytest.approx(0.5 * 0.15)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.one_of(st.floats(allow_nan=True, allow_infinity=True).filter(
+    lambda v: not (0.0 < v <= 70.0)), st.just("6"), st.just(True)))
+def test_a_bad_full_range_speed_is_refused_naming_it(value):
+    with pytest.raises((ValueError, TypeError), match="steering_full_range_speed"):
+        make_config(steering_full_range_speed=value)
+
+
+@pytest.mark.parametrize("value", [1, 0, "yes", None, 1.0])
+def test_steering_follows_road_takes_only_a_bool(value):
+    with pytest.raises(TypeError, match=rf"steering_follows_road={value!r}: expected True or "
+                                        "False"):
+        make_config(steering_follows_road=value)
+
+
+def test_steering_gain_is_one_at_rest_and_falls_as_one_over_v_squared():
+    assert steering_gain(0.0, 6.0) == 1.0
+    assert steering_gain(60.0, 6.0) == pytest.approx(36.0 / 3636.0)
+    v = np.linspace(0.0, 50.0, 11)
+    assert np.all(np.diff(steering_gain(v, 6.0)) < 0.0)
+    assert math.isfinite(steering_gain(1e200, 6.0))
+
+
+def test_a_driver_told_the_gain_drives_v1_as_it_drives_v0():
+    from tyrewear_gym.drivers import CruiseController, PathFollower
+
+    trips = []
+    for env_id, driver in ((tyrewear_gym.ENV_ID, CruiseController()),
+                           (tyrewear_gym.LATEST_ENV_ID,
+                            CruiseController(steering=PathFollower(full_range_speed=6.0)))):
+        env = gym.make(env_id, route="city", steering_follows_road=False)
+        obs, _ = env.reset(seed=1)
+        done = False
+        while not done:
+            obs, _, terminated, truncated, info = env.step(driver.predict(obs)[0])
+            done = terminated or truncated
+        trips.append((info["is_success"], info["time"], float(np.sum(info["wear_mm3"]))))
+    (done0, t0, w0), (done1, t1, w1) = trips
+    assert done0 and done1 and t1 == pytest.approx(t0, abs=0.11)
+    assert w1 == pytest.approx(w0, rel=1e-2)  # the gain read at the float32 speed
+
+
+def test_a_reward_mapping_keeps_v1s_lane_shaping_and_an_instance_replaces_it():
+    from tyrewear_gym.envs import RewardWeights
+
+    merged = gym.make(tyrewear_gym.LATEST_ENV_ID, reward={"wear": 0.1}).unwrapped.config
+    assert merged.reward.wear == 0.1 and merged.reward.lane == 100.0
+    given = gym.make(tyrewear_gym.LATEST_ENV_ID, reward=RewardWeights(wear=0.1)).unwrapped
+    assert given.config.reward.lane == 0.0
+
+
+def test_the_lane_term_is_the_change_in_its_potential():
+    # Phi = -lane (offset / half_width)^2: the terms of an episode sum to Phi at its end.
+    env = gym.make(tyrewear_gym.LATEST_ENV_ID, route="straight")
+    env.reset(seed=0)
+    total = 0.0
+    for _ in range(60):
+        *_, terminated, truncated, info = env.step(np.array([0.4, 0.15], dtype=np.float32))
+        total += info["reward_terms"]["lane"]
+        if terminated or truncated:
+            break
+    offset, half = info["lateral_offset"], env.unwrapped.config.route.half_width
+    assert abs(offset) > 1.0
+    assert total == pytest.approx(-100.0 * (offset / half) ** 2, rel=1e-9)
