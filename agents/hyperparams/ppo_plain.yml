@@ -33,3 +33,16 @@ TyreWear-v0:
   env_kwargs:
     randomisation: {payload: [0.0, 300.0], initial_speed: [0.0, 25.0], standing_starts: 0.5}
     stall_grace: 3.0
+
+# PPO for TyreWear-v1 with stable-baselines3's defaults throughout and nothing from agents/:
+# v1 holds in the env what the plain policy above needs wrappers and env_kwargs for (steering
+# as a share of grip relative to the road, the stall rule from 3 s, lane shaping;
+# tyrewear_gym/envs/versions.py). As CleanRL does, the zoo normalises the observation and the
+# reward (docs/MODEL.md section 13.4 has the runs):
+#   python -m rl_zoo3.train --algo ppo --env TyreWear-v1 --gym-packages tyrewear_gym \
+#       --conf-file agents/hyperparams/ppo_plain.yml
+TyreWear-v1:
+  n_envs: 1
+  n_timesteps: 1000000
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: true}

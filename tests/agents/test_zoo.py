@@ -148,3 +148,20 @@ def test_zoo_trains_a_policy_cloned_from_a_teacher(tmp_path):
     model = PPO.load(tmp_path / "logs" / "ppo" / f"{ENV_ID}_1" / f"{ENV_ID}.zip", device="cpu")
     # Cloned with std (0.3, 0.05) and trained 256 steps: nowhere near SB3's initial std of 1.
     assert np.all(model.policy.log_std.exp().detach().numpy() < 0.5)
+
+
+def test_zoo_trains_and_enjoys_v1_at_sb3s_defaults(tmp_path):
+    """TyreWear-v1's entry of ppo_plain.yml: SB3's PPO at its defaults, nothing from agents/
+    (the README's command, with a tiny budget on the command line)."""
+    latest = tyrewear_gym.LATEST_ENV_ID
+    entry = load_hyperparams("ppo", HYPERPARAMS_DIR / "ppo_plain.yml", env_id=latest)
+    assert entry.to_zoo_dict().get("env_wrapper") is None
+    common = ["--algo", "ppo", "--env", latest, "--gym-packages", "tyrewear_gym", "-f", "logs"]
+    train = _run(["rl_zoo3.train", *common, "--conf-file",
+                  str(HYPERPARAMS_DIR / "ppo_plain.yml"), "-n", "256", "--eval-freq", "-1",
+                  "--seed", "0", "--hyperparams", "n_steps:128", "batch_size:64",
+                  "n_epochs:1"], tmp_path)
+    assert train.returncode == 0, train.stdout[-3000:] + train.stderr[-3000:]
+    enjoy = _run(["rl_zoo3.enjoy", *common, "--exp-id", "1", "-n", "100", "--no-render",
+                  "--deterministic"], tmp_path)
+    assert enjoy.returncode == 0, enjoy.stdout[-3000:] + enjoy.stderr[-3000:]
