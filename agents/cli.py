@@ -75,7 +75,7 @@ def _train_parser() -> argparse.ArgumentParser:
                    help=f"algorithm (default {d.algo})")
     p.add_argument("--route", choices=[*list_routes(), RANDOM_ROUTE], default=None,
                    help=f"training route (default {d.route}; {RANDOM_ROUTE}: every episode a "
-                   "road of its own, with --vec-env dummy)")
+                   "road of its own, every car its own)")
     p.add_argument("--timesteps", type=int, default=None,
                    help="env steps, all cars together (default: the hyperparameter file's)")
     p.add_argument("--n-envs", type=int, default=None, help="parallel cars (default: the "

@@ -31,7 +31,7 @@ from tyrewear_gym.road import list_routes
 
 from .errors import ConfigError
 from .optimum import unplannable
-from .routes import RANDOM_ROUTE, check_random_roads, concrete_route
+from .routes import RANDOM_ROUTE, concrete_route
 from .teacher import TEACHERS, TeacherError, check_teacher
 from .vec_env import VEC_ENV_KINDS
 from .wrappers import ResidualConfig, SteeringGain
@@ -474,11 +474,6 @@ class TrainConfig:
                                   "names to values")
         if self.vec_env not in VEC_ENV_KINDS:
             raise ConfigError(f"vec_env={self.vec_env!r}: expected one of {list(VEC_ENV_KINDS)}")
-        for name in ("route", "eval_route"):
-            try:
-                check_random_roads(getattr(self, name), self.vec_env)
-            except ValueError as exc:
-                raise ConfigError(f"{name}: {exc}; pass --vec-env dummy (or subproc)") from None
         try:
             for name in ("timesteps", "n_envs"):
                 optional(integer)(name, getattr(self, name), ge=1)

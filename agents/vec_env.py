@@ -37,7 +37,7 @@ from tyrewear_gym.checks import integer
 from tyrewear_gym.envs import CarBatch, EnvConfig, TyreWearVectorEnv
 from tyrewear_gym.physics.constants import M_PER_KM
 
-from .routes import RANDOM_ROUTE, RandomRoutes, check_random_roads, training_route
+from .routes import training_roads
 
 #: Vector-environment kinds of :func:`make_vec_env`.
 VEC_ENV_KINDS: tuple[str, ...] = ("batched", "dummy", "subproc")
@@ -198,31 +198,27 @@ class BatchedVecEnv(VecEnv):
         return [None] * self.num_envs
 
 
-def single_env_factory(env_kwargs: dict[str, Any], render_mode: str | None = None,
-                       index: int = 0) -> Callable[[], gym.Env]:
+def single_env_factory(env_kwargs: dict[str, Any],
+                       render_mode: str | None = None) -> Callable[[], gym.Env]:
     """A picklable factory of one monitored ``TyreWear-v0`` (for Dummy/SubprocVecEnv).
 
     ``route="random"`` (:data:`~agents.routes.RANDOM_ROUTE`) gives every episode a road of its
-    own (:class:`~agents.routes.RandomRoutes`, its roads seeded by ``index`` until the first
-    seeded reset).
+    own (the training roads, :data:`~agents.routes.TRAINING_ROADS`, drawn from the env's own
+    generator: seed the env for the same roads).
     """
-    return _SingleEnvFactory(dict(env_kwargs), render_mode, index)
+    return _SingleEnvFactory(dict(env_kwargs), render_mode)
 
 
 @dataclasses.dataclass
 class _SingleEnvFactory:
     env_kwargs: dict[str, Any]
     render_mode: str | None = None
-    index: int = 0
 
     def __call__(self) -> gym.Env:
         kwargs = dict(self.env_kwargs)
-        random_roads = kwargs.get("route") == RANDOM_ROUTE
-        if random_roads:
-            kwargs["route"] = training_route(self.index)  # until the first reset draws one
+        if "route" in kwargs:
+            kwargs["route"] = training_roads(kwargs["route"])
         env: gym.Env = gym.make(tyrewear_gym.ENV_ID, render_mode=self.render_mode, **kwargs)
-        if random_roads:
-            env = RandomRoutes(env, seed=self.index)
         return Monitor(EpisodeMetricsWrapper(env), info_keywords=("is_success",))
 
 
@@ -231,15 +227,16 @@ def make_vec_env(n_envs: int, env_kwargs: dict[str, Any] | None = None, kind: st
     """``n_envs`` environments as an SB3 VecEnv: ``"batched"`` (:class:`BatchedVecEnv`, the
     fastest), ``"dummy"`` (DummyVecEnv of single envs) or ``"subproc"`` (one process each).
 
-    ``route="random"`` needs single envs (each episode its own road; a batch's cars share
-    one): ``"dummy"`` or ``"subproc"``.
+    ``route="random"`` gives every car's every episode a road of its own (the training roads,
+    :data:`~agents.routes.TRAINING_ROADS`), on every kind.
     """
     env_kwargs = dict(env_kwargs or {})
-    check_random_roads(env_kwargs.get("route"), kind)
+    if "route" in env_kwargs:
+        env_kwargs["route"] = training_roads(env_kwargs["route"])
     if kind == "batched":
         venv: VecEnv = BatchedVecEnv(n_envs, **env_kwargs)
     elif kind in ("dummy", "subproc"):
-        fns = [single_env_factory(env_kwargs, index=i) for i in range(n_envs)]
+        fns = [single_env_factory(env_kwargs) for _ in range(n_envs)]
         venv = DummyVecEnv(fns) if kind == "dummy" else SubprocVecEnv(fns)
     else:
         raise ValueError(f"vec_env={kind!r}: expected one of {list(VEC_ENV_KINDS)}")

@@ -39,6 +39,11 @@ from types import ModuleType
 
 # numpy's BLAS must not spread out; the step's threads are set per batch.
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+# Both packages compile into a cache of this run's own. In the checkout's __pycache__, a
+# kernel that the two share by name and source (dynamics._power_limited) kept an overload
+# typed by the other revision's records, and the checkout's next import failed with
+# "No module named 'tyrewear_gym_<commit>'" until the cache was deleted.
+os.environ.setdefault("NUMBA_CACHE_DIR", tempfile.mkdtemp(prefix="revision_speed_numba_"))
 
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402

@@ -96,9 +96,10 @@ def run_episode(agent: Agent, env: gym.Env, seed: int, record_frames: bool = Fal
         start_episode(env)
     base = env.unwrapped
     payload = float(base.batch.cars.mass[0]) - base.config.vehicle.mass
-    conditions = {"seed": seed, "route": base.config.route.name, "payload_kg": payload,
+    # The episode's own road (on a route family, the one this reset drew).
+    conditions = {"seed": seed, "route": base.batch.route(0).name, "payload_kg": payload,
                   "air_temperature_K": float(info["air_temperature"]),
-                  "finish_distance_m": float(base.config.finish_distance)}
+                  "finish_distance_m": float(base.batch.finish_distance[0])}
     rows: list[tuple[float, float, np.ndarray, np.ndarray]] = []
     frames = []
     ret, state, start = 0.0, None, np.ones(1, dtype=bool)

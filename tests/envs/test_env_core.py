@@ -49,13 +49,14 @@ def test_step_buffers_are_the_batchs_own_arrays():
                         ("flags", batch.terminated), ("tyre_rows", batch.wear_rate),
                         ("hint", batch.hint), ("obs", batch.obs), ("terms", batch.terms)):
         assert np.shares_memory(getattr(b, name), array), name
-    np.testing.assert_array_equal(b.route_table, batch.config.route.arrays.table)
+    ra = core.slot_route.py_func(b.route_bank, b.route_slots, 0)
+    np.testing.assert_array_equal(ra.table, batch.config.route.arrays.table)
 
 
 def test_per_car_buffers_are_those_with_a_car_axis():
     small, large = core.CarBatch(3, EnvConfig()).buffers, core.CarBatch(6, EnvConfig()).buffers
     names = [n for n in core.StepBuffers._fields if n not in core.SHARED_BUFFERS]
-    assert len(small.per_car()) == len(names) == len(core.StepBuffers._fields) - 2
+    assert len(small.per_car()) == len(names) == len(core.StepBuffers._fields) - 3
     for name, a, b in zip(names, small.per_car(), large.per_car()):
         assert b.nbytes == 2 * a.nbytes, name
     for name in core.SHARED_BUFFERS:

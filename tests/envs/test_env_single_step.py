@@ -22,10 +22,11 @@ def test_the_packed_constants_unpack_to_the_configs_own(kwargs):
     assert rec.reward == cfg.reward.consts()
     ra = cfg.route.arrays
     st = rec.step
-    assert (st.route_length, st.route_ds, st.route_closed, st.route_half_width) == \
-        (ra.length, ra.ds, ra.closed, ra.half_width)
-    assert (st.n_substeps, st.control_period, st.finish, st.time_limit) == \
-        (cfg.n_substeps, cfg.control_period, cfg.finish_distance, cfg.episode_time_limit)
+    slot = dict(zip(core.SLOT_FIELDS, batch.buffers.route_slots[0], strict=True))
+    assert (slot["length"], slot["ds"], bool(slot["closed"]), slot["half_width"],
+            slot["max_chord"]) == (ra.length, ra.ds, ra.closed, ra.half_width, ra.max_chord)
+    assert (slot["finish"], slot["time_limit"]) == (cfg.finish_distance, cfg.episode_time_limit)
+    assert (st.n_substeps, st.control_period) == (cfg.n_substeps, cfg.control_period)
     assert st.mode == (core.SLIP_MODE if kwargs else core.TORQUE_MODE)
     assert st.dt == cfg.control_period / cfg.n_substeps
     assert batch._consts.size == STEP_RECORDS.size

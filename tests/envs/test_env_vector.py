@@ -8,6 +8,7 @@ import pickle
 import gymnasium as gym
 import numpy as np
 import pytest
+from env_helpers import OFF_ROAD_AND_ON, drive_alongside, drive_car_0_off_road
 from gymnasium.vector import AutoresetMode
 
 import tyrewear_gym
@@ -56,33 +57,8 @@ def test_make_vec_returns_the_batched_env():
                                          action_mode="slip")], ids=["torque", "slip"])
 def test_batch_equals_single_envs_including_autoreset(kwargs):
     steps, seed = 250, 40
-    venv = make_vec(**kwargs)
     singles = [TyreWearEnv(**kwargs) for _ in range(N)]
-    actions = action_schedule(steps, N)
-    vobs, vinfo = venv.reset(seed=seed)
-    sobs = [e.reset(seed=seed + i)[0] for i, e in enumerate(singles)]
-    np.testing.assert_array_equal(vobs, np.stack(sobs))
-    pending = [False] * N
-    resets = 0
-    for k in range(steps):
-        vobs, vrew, vterm, vtrunc, vinfo = venv.step(actions[k])
-        for i, e in enumerate(singles):
-            if pending[i]:
-                obs, info = e.reset()  # the autoreset draws from the running generator
-                rew, term, trunc = 0.0, False, False
-                pending[i] = False
-                resets += 1
-            else:
-                obs, rew, term, trunc, info = e.step(actions[k, i])
-                pending[i] = term or trunc
-            np.testing.assert_array_equal(vobs[i], obs, err_msg=f"step {k} car {i}")
-            assert vrew[i] == rew and vterm[i] == term and vtrunc[i] == trunc, (k, i)
-            for key in PER_TYRE:
-                np.testing.assert_array_equal(vinfo[key][i], info[key], err_msg=key)
-            for key in ("distance", "speed", "time", "air_temperature", "is_success"):
-                assert vinfo[key][i] == info[key], (k, i, key)
-            for term_name in REWARD_TERMS:
-                assert vinfo["reward_terms"][term_name][i] == info["reward_terms"][term_name]
+    resets = drive_alongside(make_vec(**kwargs), singles, action_schedule(steps, N), seed)
     assert resets >= 2 * N  # the schedule covered several episodes per car
 
 
@@ -114,14 +90,8 @@ def test_next_step_autoreset_semantics():
 def test_only_finished_cars_are_reset():
     venv = make_vec(n=2, route="straight", time_limit=20.0)
     venv.reset(seed=0)
-    a = np.array([[0.5, 0.35], [0.2, 0.0]], np.float32)  # car 0 leaves the road
-    for _ in range(100):
-        obs, rew, term, trunc, info = venv.step(a)
-        if term[0]:
-            break
-    assert term[0] and not term[1]
-    t1 = info["time"][1]
-    obs, rew, term, trunc, info = venv.step(a)
+    t1 = drive_car_0_off_road(venv, 100)["time"][1]
+    obs, rew, term, trunc, info = venv.step(OFF_ROAD_AND_ON)
     assert info["time"][0] == 0.0 and rew[0] == 0.0
     assert info["time"][1] == pytest.approx(t1 + 0.1) and rew[1] != 0.0
 

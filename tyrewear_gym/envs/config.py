@@ -17,7 +17,7 @@ from typing import Any, NamedTuple
 from ..checks import boolean, check_fields, field, integer, number, optional, value_or_range
 from ..physics import TyreParams
 from ..physics.constants import P_ATM
-from ..road import Route, resolve_route
+from ..road import Route, RouteFamily, resolve_roads
 from ..vehicle import VehicleParams
 
 #: Substep length the vehicle's integrator is run at when ``n_substeps`` is not given, s (the
@@ -193,7 +193,10 @@ class Randomisation:
 class EnvConfig:
     """Everything that defines an environment.
 
-    route: a built-in route name, a :class:`~tyrewear_gym.road.Route` or a JSON file path.
+    route: a built-in route name, a :class:`~tyrewear_gym.road.Route` or a JSON file path
+        (every episode on that road), or a route family (:mod:`tyrewear_gym.road.family`):
+        ``"random"``, a :class:`~tyrewear_gym.road.RouteFamily` or a list or tuple of routes,
+        every car drawing its episode's road at each reset from its own generator.
     vehicle: the car (its ``tyre`` field holds the tyre parameters).
     reward: :class:`RewardWeights`.
     action_mode: :class:`ActionMode` or its value (``"torque"``, ``"slip"``).
@@ -237,7 +240,7 @@ class EnvConfig:
         them.
     """
 
-    route: Route | str = "country"
+    route: Route | RouteFamily | str = "country"
     vehicle: VehicleParams = dataclasses.field(default_factory=VehicleParams)
     reward: RewardWeights = dataclasses.field(default_factory=RewardWeights)
     action_mode: ActionMode | str = ActionMode.TORQUE
@@ -263,7 +266,7 @@ class EnvConfig:
     steering_follows_road: bool = field(False, check=boolean)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "route", resolve_route(self.route))
+        object.__setattr__(self, "route", resolve_roads(self.route))
         try:
             object.__setattr__(self, "action_mode", ActionMode(self.action_mode))
         except ValueError:
@@ -276,7 +279,8 @@ class EnvConfig:
         check_fields(self)
         self._check_substeps()
         if self.laps > 1 and not self.route.closed:
-            raise ValueError(f"laps={self.laps}: route {self.route.name!r} is open; "
+            open_ = "is open" if isinstance(self.route, Route) else "has open routes"
+            raise ValueError(f"laps={self.laps}: route {self.route.name!r} {open_}; "
                              "only closed routes have laps")
         self._check_cold_pressure()
 
@@ -318,16 +322,41 @@ class EnvConfig:
         return self.vehicle.tyre
 
     @property
+    def family(self) -> RouteFamily | None:
+        """The route family every episode draws its road from, or None for a fixed route."""
+        return self.route if isinstance(self.route, RouteFamily) else None
+
+    def _fixed_route(self, what: str, instead: str) -> Route:
+        """The fixed route, or ValueError naming ``what`` and the method ``instead`` for a
+        family."""
+        if isinstance(self.route, RouteFamily):
+            raise ValueError(f"EnvConfig.{what}: route {self.route.name!r} is a family, every "
+                             f"episode on a road of its own; expected a fixed route, or ask "
+                             f"{instead}(route) of the episode's road (CarBatch.route(i))")
+        return self.route
+
+    def finish_on(self, route: Route) -> float:
+        """Distance along ``route`` to finish, m (its length times the laps)."""
+        return route.length * self.laps
+
+    def time_limit_on(self, route: Route) -> float:
+        """Seconds before truncation on ``route``: ``time_limit``, or ``route`` at
+        ``min_average_speed`` plus ``time_margin``."""
+        if self.time_limit is not None:
+            return float(self.time_limit)
+        return self.finish_on(route) / self.min_average_speed + self.time_margin
+
+    @property
     def finish_distance(self) -> float:
-        """Distance along the route to finish, m."""
-        return self.route.length * self.laps
+        """Distance along the route to finish, m (a fixed route's: :meth:`finish_on`)."""
+        return self.finish_on(self._fixed_route("finish_distance", "finish_on"))
 
     @property
     def episode_time_limit(self) -> float:
-        """Seconds before truncation."""
+        """Seconds before truncation (a fixed route's, or a given ``time_limit``)."""
         if self.time_limit is not None:
             return float(self.time_limit)
-        return self.finish_distance / self.min_average_speed + self.time_margin
+        return self.time_limit_on(self._fixed_route("episode_time_limit", "time_limit_on"))
 
     def rules(self) -> RulesConsts:
         """The episode's rules as a named tuple of floats, for the compiled step."""

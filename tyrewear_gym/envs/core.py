@@ -1,4 +1,4 @@
-"""The batched simulation behind both environments: cars, route, reward, observation.
+"""The batched simulation behind both environments: cars, routes, reward, observation.
 
 :class:`CarBatch` holds ``n`` cars in numpy arrays with a leading car axis and advances all of
 them in one compiled call per step (:func:`env_step_kernel`: vehicle substeps, projection onto
@@ -20,7 +20,7 @@ from ..physics.constants import M_PER_KM, MM3_PER_M3
 from ..physics.params import TyreParams
 from ..physics.wear import tread_depth_kernel, volume_to_limit_kernel
 from ..road.projection import project_point, sample_profile, wrap_angle
-from ..road.route import RouteArrays
+from ..road.route import SAMPLED_FIELDS, Route, RouteArrays
 from ..vehicle import SLIP_MODE, TORQUE_MODE, VehicleOutputs, VehicleParams, initial_state
 from ..vehicle import state as vs
 from ..vehicle.dynamics import N_SCRATCH, advance_car, load_transfer_gain
@@ -111,8 +111,10 @@ class StepBuffers(NamedTuple):
     car's last route sample, for the projection's local search, (n,) int64. obs: the
     observations, (n, OBS_SIZE) float32. terms: the reward terms, columns
     :data:`REWARD_TERMS`. consts: the step's constants, packed (:data:`STEP_RECORDS`).
-    route_table: the route's table (:attr:`~tyrewear_gym.road.route.RouteArrays.table`, read
-    only).
+    route_bank: the route tables of the batch's route slots, flat (:class:`RouteBank`; the
+    step reads it only). route_slots: each slot's place in the bank, its route's scalars and
+    its episode's finish and time limit, (slots, :data:`SLOT_FIELDS`) float64: one slot that
+    every car shares on a fixed route, one a car on a route family.
     """
 
     scalars: np.ndarray
@@ -125,15 +127,29 @@ class StepBuffers(NamedTuple):
     obs: np.ndarray
     terms: np.ndarray
     consts: np.ndarray
-    route_table: np.ndarray
+    route_bank: np.ndarray
+    route_slots: np.ndarray
 
     def per_car(self) -> tuple[np.ndarray, ...]:
         """The buffers with a car axis: all but :data:`SHARED_BUFFERS`."""
         return tuple(getattr(self, name) for name in self._fields if name not in SHARED_BUFFERS)
 
 
-#: The fields of :class:`StepBuffers` that every car of a batch shares (no car axis).
-SHARED_BUFFERS: tuple[str, ...] = ("consts", "route_table")
+#: The fields of :class:`StepBuffers` that every car of a batch on a fixed route shares (no
+#: car axis; on a route family the route's buffers hold a slot per car).
+SHARED_BUFFERS: tuple[str, ...] = ("consts", "route_bank", "route_slots")
+
+#: The columns of :attr:`StepBuffers.route_slots`, one row per route slot: where the slot's
+#: table starts in the bank (``offset``) and its ``samples``, the route's scalars beside its
+#: table (those of :class:`~tyrewear_gym.road.route.RouteArrays`; ``closed`` as 0.0 or 1.0),
+#: the episode's ``finish`` distance (m) and ``time_limit`` (s). float64 all (the integers are
+#: exact), so that one array carries them.
+SLOT_FIELDS: tuple[str, ...] = ("offset", "samples", "length", "ds", "closed", "half_width",
+                                "max_chord", "finish", "time_limit")
+(K_OFFSET, K_SAMPLES, K_LENGTH, K_DS, K_CLOSED, K_HALF_WIDTH, K_MAX_CHORD, K_FINISH,
+ K_TIME_LIMIT) = range(len(SLOT_FIELDS))
+#: Rows of a route's table (:data:`~tyrewear_gym.road.route.SAMPLED_FIELDS`).
+_N_ROUTE_ROWS = len(SAMPLED_FIELDS)
 
 
 (C_TIME, C_PROGRESS, C_S_LOCAL, C_OFFSET, C_HEADING_ERROR, C_MASS, C_T_AIR, C_ROAD_FACTOR,
@@ -197,15 +213,13 @@ def _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, ti
 
 #: The step's own constants (one batch's, for all its cars): ``mode`` (``TORQUE_MODE`` or
 #: ``SLIP_MODE``), the actions' scales to physical controls, the substep ``dt`` (s) and
-#: ``n_substeps``, ``control_period`` (s), the ``finish`` distance (m) and ``time_limit`` (s),
-#: the route's scalars (those of :class:`~tyrewear_gym.road.route.RouteArrays` beside its
-#: table) and the steering's meaning: its full-range speed, m/s (0: the raw angle), and whether
-#: it is relative to the road (:mod:`.steering`).
+#: ``n_substeps``, ``control_period`` (s) and the steering's meaning: its full-range speed,
+#: m/s (0: the raw angle), and whether it is relative to the road (:mod:`.steering`). The
+#: route's scalars, finish and time limit are each route slot's (:data:`SLOT_FIELDS`).
 StepConsts = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples natively
     "StepConsts",
     ["mode", "action_scale_0", "action_scale_1", "dt", "n_substeps", "control_period",
-     "finish", "time_limit", "route_length", "route_ds", "route_closed", "route_half_width",
-     "route_max_chord", "steering_full_range_speed", "steering_follows_road"],
+     "steering_full_range_speed", "steering_follows_road"],
     module=__name__)
 
 #: Everything constant that :func:`env_step_kernel` takes, packed into one float64 array (one
@@ -214,8 +228,7 @@ StepConsts = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples n
 #: vehicle's slip targets given, so that making it does not search the tyre's force peak).
 STEP_RECORDS = PackedRecords(
     "StepRecords",
-    step=StepConsts(TORQUE_MODE, 1.0, 1.0, 0.02, 5, 0.1, 1.0, 1.0, 1.0, 1.0, False, 1.0, 1.0,
-                    0.0, False),
+    step=StepConsts(TORQUE_MODE, 1.0, 1.0, 0.02, 5, 0.1, 0.0, False),
     vehicle=VehicleParams(abs_slip=-0.1, tc_slip=0.1).consts(),
     tyre=TyreParams().consts(),
     reward=RewardWeights().consts(),
@@ -237,19 +250,87 @@ def steering_target(angle, vx, curvature, st, wheelbase):
     return angle
 
 
+@kernel_inline
+def car_slot(i, route_slots):
+    """Car ``i``'s route slot: its own on a route family (a slot per car), else the one all
+    share."""
+    return i if route_slots.shape[0] > 1 else 0
+
+
+@kernel_inline
+def slot_route(route_bank, route_slots, k):
+    """Slot ``k``'s :class:`~tyrewear_gym.road.route.RouteArrays`: a view of its table in the
+    bank (a contiguous slice reshaped, so every slot's table has the one numba type of a
+    C-contiguous 2-d array) and its scalars."""
+    offset = int(route_slots[k, K_OFFSET])
+    samples = int(route_slots[k, K_SAMPLES])
+    table = route_bank[offset:offset + _N_ROUTE_ROWS * samples].reshape(
+        (_N_ROUTE_ROWS, samples))
+    return RouteArrays(table, route_slots[k, K_LENGTH], route_slots[k, K_DS],
+                       route_slots[k, K_CLOSED] != 0.0, route_slots[k, K_HALF_WIDTH],
+                       route_slots[k, K_MAX_CHORD])
+
+
 @kernel
-def observe_kernel(scalars, wheels, outputs, cars, tyre_rows, route, index, finish, time_limit,
+def observe_kernel(scalars, wheels, outputs, cars, tyre_rows, route_bank, route_slots, index,
                    obs):
-    """Fill the observation rows of the cars in ``index`` from their current state."""
-    ra = RouteArrays(*route)
+    """Fill the observation rows of the cars in ``index`` from their current state, each on
+    its route slot's road."""
     for k in range(index.shape[0]):
-        _write_observation(index[k], scalars, wheels, outputs, cars, tyre_rows, ra, obs,
-                           time_limit, finish)
+        i = index[k]
+        slot = car_slot(i, route_slots)
+        ra = slot_route(route_bank, route_slots, slot)
+        _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs,
+                           route_slots[slot, K_TIME_LIMIT], route_slots[slot, K_FINISH])
+
+
+@kernel_inline
+def _drive_car(i, actions, scalars, wheels, outputs, cars, tyre_rows, records, lag, w_scr):
+    """Car ``i``'s drive over the step (:func:`env_step_kernel`), before anything of its
+    road is read: the actions scaled, then the vehicle's substeps."""
+    st, c, tc = records.step, records.vehicle, records.tyre
+    cars[C_U0, i] = min(max(actions[i, 0], -1.0), 1.0) * st.action_scale_0
+    cars[C_U1, i] = min(max(actions[i, 1], -1.0), 1.0) * st.action_scale_1
+    if st.mode == TORQUE_MODE:
+        cars[C_U1, i] = steering_target(cars[C_U1, i], scalars[vs.S_VX, i],
+                                        cars[C_CURVATURE, i], st, c.wheelbase)
+    for w in range(N_WHEELS):
+        tyre_rows[_R_WEAR_BEFORE, i, w] = wheels[vs.W_WEAR, i, w]
+    advance_car(scalars, wheels, outputs, i, st.mode, cars[C_U0, i], cars[C_U1, i],
+                cars[C_MASS, i], cars[C_T_AIR, i], cars[C_SURFACE, i], cars[C_GRADE, i],
+                c, tc, st.dt, lag, st.n_substeps, w_scr)
+
+
+@kernel_inline
+def _place_car(i, scalars, wheels, outputs, cars, flags, tyre_rows, hint, obs, terms, records,
+               ra, finish, time_limit):
+    """Car ``i`` after its drive, on the road ``ra``, to ``finish`` (m) within ``time_limit``
+    (s): located on it, its reward, its episode's end and its observation."""
+    rw, control_period = records.reward, records.step.control_period
+    offset_before = cars[C_OFFSET, i]
+    place = _follow_route(i, scalars, cars, hint, ra, control_period)
+    tyres = _tyre_toll(i, scalars, wheels, cars, tyre_rows, rw.temperature_threshold,
+                       control_period)
+    # The road under the car now: its limit prices this step, its friction and grade are
+    # what the next step drives on.
+    road = sample_profile(ra, place.s)
+    cars[C_SURFACE, i] = cars[C_ROAD_FACTOR, i] * road.friction
+    cars[C_GRADE, i] = road.grade
+    cars[C_CURVATURE, i] = road.curvature
+    end = _episode_end(scalars[vs.S_VX, i], cars[C_PROGRESS, i], cars[C_TIME, i],
+                       place.offset, ra.half_width, finish, time_limit, records.rules)
+    _write_reward(i, terms, cars, place.ds, tyres, scalars[vs.S_VX, i] - road.speed_limit,
+                  _lane_drift(offset_before, place.offset, ra.half_width),
+                  end, rw, control_period)
+    flags[_F_SUCCESS, i], flags[_F_TERMINATED, i] = end.success, end.terminated
+    flags[_F_TRUNCATED, i] = end.truncated
+    _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, time_limit,
+                       finish)
 
 
 @kernel_nogil
 def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre_rows, hint,
-                    obs, terms, consts, route_table):
+                    obs, terms, consts, route_bank, route_slots):
     """One environment step of cars ``lo`` to ``hi - 1``: drive, locate on the route, reward,
     end, observe.
 
@@ -257,12 +338,13 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
     is not finite nothing is stepped and the flat index of the first such value is returned
     (else -1), for the caller to raise on. Takes buffers (:attr:`VehicleState.buffers`,
     :class:`Cars`, flags, per-tyre rows), indexed by row, the constants packed in one array
-    (``consts``, :data:`STEP_RECORDS`) and the route's table: few arguments keep a single car's
-    call cheap, and no tuples of arrays keep numba's reference counting out of the per-car
-    loop.
+    (``consts``, :data:`STEP_RECORDS`) and the route bank and slots (:class:`RouteBank`): few
+    arguments keep a single car's call cheap, and no tuples of arrays keep numba's reference
+    counting out of the per-car loop. On a fixed route the one slot's road is built once a call;
+    on a route family each car's from its own slot (a view of the bank: no copy).
 
     Each car's whole step is one iteration that reads and writes only that car's columns (the
-    route and the constants are shared and read only), and the kernel releases the GIL: threads
+    routes and the constants are read only), and the kernel releases the GIL: threads
     stepping disjoint ranges of one batch at once give bit-identical results to one thread
     stepping all of it. Every call checks all the actions, so that none steps if one is bad.
     """
@@ -270,43 +352,23 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
         if not math.isfinite(actions.flat[k]):
             return k
     records = unpack_step_records(consts)
-    st, c, tc, rw = records.step, records.vehicle, records.tyre, records.reward
-    dt, n_substeps, control_period = st.dt, st.n_substeps, st.control_period
-    ra = RouteArrays(route_table, st.route_length, st.route_ds, st.route_closed,
-                     st.route_half_width, st.route_max_chord)
-    lag = load_transfer_gain(dt, c)
+    lag = load_transfer_gain(records.step.dt, records.vehicle)
     # The substeps' scratch, one per call: threads must not share it.
     w_scr = np.empty((N_SCRATCH, N_WHEELS))
+    per_car_routes = route_slots.shape[0] > 1
+    # One road for all, built once, never reassigned: the loop reads it as it read the one
+    # route before route families (a road reassigned in the loop cost 5 % of the step).
+    ra = slot_route(route_bank, route_slots, 0)
+    finish, time_limit = route_slots[0, K_FINISH], route_slots[0, K_TIME_LIMIT]
     for i in range(lo, hi):
-        cars[C_U0, i] = min(max(actions[i, 0], -1.0), 1.0) * st.action_scale_0
-        cars[C_U1, i] = min(max(actions[i, 1], -1.0), 1.0) * st.action_scale_1
-        if st.mode == TORQUE_MODE:
-            cars[C_U1, i] = steering_target(cars[C_U1, i], scalars[vs.S_VX, i],
-                                            cars[C_CURVATURE, i], st, c.wheelbase)
-        for w in range(N_WHEELS):
-            tyre_rows[_R_WEAR_BEFORE, i, w] = wheels[vs.W_WEAR, i, w]
-        advance_car(scalars, wheels, outputs, i, st.mode, cars[C_U0, i], cars[C_U1, i],
-                    cars[C_MASS, i], cars[C_T_AIR, i], cars[C_SURFACE, i], cars[C_GRADE, i],
-                    c, tc, dt, lag, n_substeps, w_scr)
-        offset_before = cars[C_OFFSET, i]
-        place = _follow_route(i, scalars, cars, hint, ra, control_period)
-        tyres = _tyre_toll(i, scalars, wheels, cars, tyre_rows, rw.temperature_threshold,
-                           control_period)
-        # The road under the car now: its limit prices this step, its friction and grade are
-        # what the next step drives on.
-        road = sample_profile(ra, place.s)
-        cars[C_SURFACE, i] = cars[C_ROAD_FACTOR, i] * road.friction
-        cars[C_GRADE, i] = road.grade
-        cars[C_CURVATURE, i] = road.curvature
-        end = _episode_end(scalars[vs.S_VX, i], cars[C_PROGRESS, i], cars[C_TIME, i],
-                           place.offset, ra.half_width, st.finish, st.time_limit, records.rules)
-        _write_reward(i, terms, cars, place.ds, tyres, scalars[vs.S_VX, i] - road.speed_limit,
-                      _lane_drift(offset_before, place.offset, ra.half_width),
-                      end, rw, control_period)
-        flags[_F_SUCCESS, i], flags[_F_TERMINATED, i] = end.success, end.terminated
-        flags[_F_TRUNCATED, i] = end.truncated
-        _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, st.time_limit,
-                           st.finish)
+        _drive_car(i, actions, scalars, wheels, outputs, cars, tyre_rows, records, lag, w_scr)
+        if per_car_routes:  # a route family: each car on its own slot's road
+            _place_car(i, scalars, wheels, outputs, cars, flags, tyre_rows, hint, obs, terms,
+                       records, slot_route(route_bank, route_slots, i),
+                       route_slots[i, K_FINISH], route_slots[i, K_TIME_LIMIT])
+        else:
+            _place_car(i, scalars, wheels, outputs, cars, flags, tyre_rows, hint, obs, terms,
+                       records, ra, finish, time_limit)
     return -1
 
 
@@ -462,10 +524,101 @@ def tyre_life_kernel(lo, hi, scalars, wheels, cars, tyre_rows, consts, km, now_k
     return -1
 
 
-#: Where every car starts: the route's ``pose`` at ``s = 0`` (x, y in m, heading in rad), and its
-#: ``friction`` factor, ``grade`` and ``curvature`` (1/m) there.
+#: Where the cars of each route slot start, arrays over the slots: the route's pose at
+#: ``s = 0`` (``x``, ``y`` in m, ``heading`` in rad), and its ``friction`` factor, ``grade``
+#: and ``curvature`` (1/m) there.
 RouteStart = collections.namedtuple(  # noqa: PYI024
-    "RouteStart", ["pose", "friction", "grade", "curvature"], module=__name__)
+    "RouteStart", ["x", "y", "heading", "friction", "grade", "curvature"], module=__name__)
+
+
+class RouteBank:
+    """The roads of a batch's cars, as the compiled step reads them (:class:`StepBuffers`'
+    ``route_bank`` and ``route_slots``).
+
+    On a fixed route one slot, which every car shares; on a route family
+    (:mod:`tyrewear_gym.road.family`) one slot a car, refilled with the road the car draws at
+    each of its resets (:meth:`draw`). ``bank`` holds each slot's route table flat, in rooms of
+    ``room`` floats (the longest table drawn so far: a longer road grows every room), so that
+    one car's road is a contiguous view of it; ``slots`` (slots, :data:`SLOT_FIELDS`) its place
+    and scalars, ``starts`` the :class:`RouteStart` rows and ``keys`` each slot's family key.
+    A family's bank costs a table a car: 144 bytes a sample, about 430 KB for a 3 km road at
+    the default 0.5 m spacing (440 MB for 1024 cars); a fixed route's, one table. Roads of
+    their own cost 1024 cars 11 to 15 % of their step against one shared road (``python
+    benchmarks/route_bank.py``): most of it memory traffic, each car reading its own table
+    where cars on one road share the cache lines they read, the rest the view of each car's
+    slot.
+    """
+
+    def __init__(self, n: int, config: EnvConfig) -> None:
+        self.config = config
+        count = 1 if config.family is None else n
+        self.keys = np.zeros(count, dtype=np.int64)
+        first = self._road(0)  # a family's cars are on key 0's road until they reset
+        self.room = first.arrays.table.size
+        self.bank = np.empty(count * self.room)
+        self.slots = np.zeros((count, len(SLOT_FIELDS)))
+        self.starts = np.zeros((len(RouteStart._fields), count))
+        for k in range(count):
+            self._fill(k, first)
+
+    def _road(self, key: int) -> Route:
+        family = self.config.family
+        return self.config.route if family is None else family.route(int(key))
+
+    def route(self, k: int) -> Route:
+        """Slot ``k``'s route."""
+        return self._road(self.keys[k])
+
+    @property
+    def start(self) -> RouteStart:
+        """Each slot's :class:`RouteStart` (views)."""
+        return RouteStart(*self.starts)
+
+    def draw(self, k: int, rng: np.random.Generator) -> None:
+        """Slot ``k`` (a family's) on the next road of its family, one integer draw of
+        ``rng``."""
+        key = self.config.family.key(rng)
+        self.keys[k] = key
+        self._fill(k, self._road(key))
+
+    def _fill(self, k: int, route: Route) -> None:
+        """Slot ``k`` holding ``route``: its table into the slot's room, its scalars, its
+        finish and time limit, and its start."""
+        ra = route.arrays
+        size = ra.table.size
+        if size > self.room:
+            self._grow(size)
+        offset = k * self.room
+        self.bank[offset:offset + size] = ra.table.ravel()
+        cfg = self.config
+        self.slots[k] = (offset, ra.table.shape[1], ra.length, ra.ds, float(ra.closed),
+                         ra.half_width, ra.max_chord, cfg.finish_on(route),
+                         cfg.time_limit_on(route))
+        x, y, heading = route.pose_at(0.0)
+        self.starts[:, k] = (x, y, heading, route.friction_at(0.0), route.grade_at(0.0),
+                             route.curvature_at(0.0))
+
+    def _grow(self, room: int) -> None:
+        """Every slot's room ``room`` floats, the tables moved along."""
+        bank = np.empty(len(self.slots) * room)
+        for k, slot in enumerate(self.slots):
+            old, size = int(slot[K_OFFSET]), _N_ROUTE_ROWS * int(slot[K_SAMPLES])
+            bank[k * room:k * room + size] = self.bank[old:old + size]
+            slot[K_OFFSET] = k * room
+        self.bank, self.room = bank, room
+
+    def __getstate__(self) -> dict:
+        # A fixed route's table comes back from the config's route; a family's drawn roads are
+        # pickled as they are (building them again costs ~5 ms a car).
+        if self.config.family is None:
+            return {k: v for k, v in self.__dict__.items() if k != "bank"}
+        return self.__dict__
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        if "bank" not in state:
+            self.bank = np.empty(self.room)
+            self._fill(0, self.config.route)
 
 #: Where a reset's random draws go, for one configuration: ``count`` doubles from each car's
 #: generator, in order the air temperature, then each randomised quantity that is on (its
@@ -493,7 +646,9 @@ def _reset_draws(cfg: EnvConfig) -> ResetDraws:
 
 
 class CarBatch:
-    """``n`` cars on one route; every per-car quantity is an array with a leading car axis.
+    """``n`` cars on one route, or each on its own road of a route family (drawn at each of its
+    resets from its own generator, :class:`RouteBank`); every per-car quantity is an array
+    with a leading car axis.
 
     Attributes (views of the buffers the compiled step takes): ``state`` (a
     :class:`~tyrewear_gym.vehicle.VehicleState`), ``outputs``, the fields of :class:`Cars`
@@ -503,7 +658,8 @@ class CarBatch:
     before any wear, (n, 4)), ``tyre_life_now_km`` (the same at the last step's rate; both
     derived on demand, :meth:`tyre_life`),
     ``obs`` and ``terms`` (reward terms, columns :data:`REWARD_TERMS`), and ``buffers``, every
-    array the compiled step takes, by name (:class:`StepBuffers`).
+    array the compiled step takes, by name (:class:`StepBuffers`). :meth:`route` is a car's
+    road; ``finish_distance`` and ``time_limit`` each car's episode's, (n,).
     """
 
     def __init__(self, n: int, config: EnvConfig) -> None:
@@ -519,20 +675,16 @@ class CarBatch:
         self.hint = np.full(n, -1, dtype=np.int64)
         self.obs = np.zeros((n, ob.OBS_SIZE), dtype=np.float32)
         self.terms = np.zeros((n, len(REWARD_TERMS)))
-        self._route = config.route.arrays
+        self._routes = RouteBank(n, config)
         mode = SLIP_MODE if config.action_mode is ActionMode.SLIP else TORQUE_MODE
         if mode == SLIP_MODE:
             scale = (config.slip_ratio_range, config.slip_angle_range)
         else:
             scale = (1.0, config.vehicle.max_steer)
-        ra = config.route.arrays
         step = StepConsts(
             mode=mode, action_scale_0=float(scale[0]), action_scale_1=float(scale[1]),
             dt=config.control_period / config.n_substeps, n_substeps=int(config.n_substeps),
-            control_period=float(config.control_period), finish=float(config.finish_distance),
-            time_limit=float(config.episode_time_limit), route_length=float(ra.length),
-            route_ds=float(ra.ds), route_closed=bool(ra.closed),
-            route_half_width=float(ra.half_width), route_max_chord=float(ra.max_chord),
+            control_period=float(config.control_period),
             steering_full_range_speed=float(config.steering_full_range_speed or 0.0),
             steering_follows_road=bool(config.steering_follows_road))
         # The step's constants as STEP_RECORDS packs them (writable like every buffer: a
@@ -543,10 +695,6 @@ class CarBatch:
                                          rules=config.rules())
         self.threads = batch_threads(n, config.threads)
         self._draws = _reset_draws(config)
-        route = config.route
-        self._start = RouteStart(route.pose_at(0.0), route.friction_at(0.0), route.grade_at(0.0),
-                                 route.curvature_at(0.0))
-        self.time_limit = config.episode_time_limit
         self._make_views()
         self.cars.mass[:] = config.vehicle.mass
         self.cars.t_air[:] = config.air_temperature[0]
@@ -560,11 +708,33 @@ class CarBatch:
         scalars, wheels = self.state.buffers
         self.buffers = StepBuffers(scalars, wheels, self.outputs.buffer, self._cars, self._flags,
                                    self._tyre_rows, self.hint, self.obs, self.terms,
-                                   self._consts, self._route.table)
+                                   self._consts, self._routes.bank, self._routes.slots)
         self.terminated, self.truncated, self.success = self._flags
         self.wear_rate = self._tyre_rows[_R_WEAR_RATE]
 
     _VIEWS = ("cars", "terminated", "truncated", "success", "wear_rate", "buffers")
+
+    def route(self, i: int = 0) -> Route:
+        """Car ``i``'s road this episode (on a fixed route, the config's)."""
+        return self._routes.route(int(i) if len(self._routes.slots) > 1 else 0)
+
+    def _slots_of(self, index: np.ndarray) -> np.ndarray:
+        """The route slots of the cars in ``index`` (:func:`car_slot`)."""
+        return index if len(self._routes.slots) > 1 else np.zeros_like(index)
+
+    def _per_car(self, column: int) -> np.ndarray:
+        """Column ``column`` of every car's route slot, (n,) (a fresh array)."""
+        return self._routes.slots[self._slots_of(np.arange(self.n)), column]
+
+    @property
+    def finish_distance(self) -> np.ndarray:
+        """Each car's distance to finish this episode, m, (n,)."""
+        return self._per_car(K_FINISH)
+
+    @property
+    def time_limit(self) -> np.ndarray:
+        """Each car's seconds before truncation this episode, (n,)."""
+        return self._per_car(K_TIME_LIMIT)
 
     def tyre_life(self, threads: int | None = None) -> TyreLife:
         """Every car's projected tyre life, km, (n, 4) arrays (fresh copies): ``km`` at this
@@ -596,16 +766,14 @@ class CarBatch:
         return self.tyre_life().now_km
 
     def __getstate__(self) -> dict:
-        # Pickle the buffers only: pickled views would come back as unlinked copies. The route's
-        # arrays come back from the config's route: a pickled copy of its table would be
-        # writable, another type to numba, and a forked or spawned worker would compile every
-        # kernel again (100 s on 2 cores) where it could take them from the parent or the cache.
-        return {k: v for k, v in self.__dict__.items()
-                if k not in self._VIEWS and k != "_route"}
+        # Pickle the buffers only: pickled views would come back as unlinked copies. Every
+        # buffer is a writable array, so its copy is the same numba type: a forked or spawned
+        # worker takes the compiled kernels from the parent or the cache rather than compiling
+        # them again (100 s on 2 cores).
+        return {k: v for k, v in self.__dict__.items() if k not in self._VIEWS}
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        self._route = self.config.route.arrays
         self._make_views()
 
     def __getattr__(self, name: str) -> np.ndarray:
@@ -619,11 +787,19 @@ class CarBatch:
         generator ``rngs[i]`` (so car ``i`` of a batch matches a single env seeded alike)."""
         cfg, rnd, cars = self.config, self.config.randomisation, self.cars
         vp = cfg.vehicle
-        x0, y0, h0 = self._start.pose
         idx = np.asarray(index, dtype=np.int64)
         scalars, wheels = self.state.buffers
         count = len(idx)
         draws = self._draws
+        routes = self._routes
+        if cfg.family is not None:
+            # The road first, one integer draw a car, then the randomisation: car i of a batch
+            # draws as a single env seeded alike does.
+            for i in idx:
+                routes.draw(int(i), rngs[i])
+            if self.buffers.route_bank is not routes.bank:
+                self._make_views()  # a longer road grew the bank
+        start = RouteStart(*routes.starts[:, self._slots_of(idx)])
         # Every car draws its quantities in a fixed order, randomised or not, from its own
         # generator, all in one call: Generator.uniform(low, high) is low + (high - low) times
         # the stream's next double, so this is the same draw, bit for bit, as one call per
@@ -647,8 +823,8 @@ class CarBatch:
                 speed = rolling
         if count:
             # One fresh state for all of them (a state per car cost most of a reset).
-            fresh_s, fresh_w = initial_state(count, vp, speed=speed, x=x0, y=y0, yaw=h0,
-                                             tyre_temperature=t_tyre).buffers
+            fresh_s, fresh_w = initial_state(count, vp, speed=speed, x=start.x, y=start.y,
+                                             yaw=start.heading, tyre_temperature=t_tyre).buffers
             scalars[:, idx] = fresh_s
             wheels[:, idx] = fresh_w
         cars.mass[idx] = vp.mass + payload
@@ -663,12 +839,11 @@ class CarBatch:
         self._flags[:, idx] = False
         self.outputs.buffer[:, idx] = 0.0
         self.outputs.fz[idx] = vp.static_wheel_loads * (cars.mass[idx] / vp.mass)[:, None]
-        cars.surface[idx] = cars.road_factor[idx] * self._start.friction
-        cars.grade[idx] = self._start.grade
-        cars.curvature[idx] = self._start.curvature
+        cars.surface[idx] = cars.road_factor[idx] * start.friction
+        cars.grade[idx] = start.grade
+        cars.curvature[idx] = start.curvature
         observe_kernel(scalars, wheels, self.outputs.buffer, self._cars, self._tyre_rows,
-                       tuple(self._route), idx, cfg.finish_distance, self.time_limit,
-                       self.obs)
+                       routes.bank, routes.slots, idx, self.obs)
 
     def step(self, actions: np.ndarray) -> None:
         """Advance every car by one control period under ``actions`` (n, 2) in [-1, 1]

@@ -128,14 +128,14 @@ def info_block_kernel(i, scalars, wheels, outputs, cars, flags, tyre_rows, terms
 
 @kernel
 def single_step_kernel(action, scalars, wheels, outputs, cars, flags, tyre_rows, hint, obs,
-                       terms, consts, route_table, block):
+                       terms, consts, route_bank, route_slots, block):
     """The single env's step in one call: :func:`~.core.env_step_kernel` for its one car under
     ``action`` (2,), then its info block into ``block``. Returns what the step returns (-1, or
     the index of a non-finite action; nothing is stepped or filled then)."""
     actions = np.empty((1, 2))
     actions[0, 0], actions[0, 1] = action[0], action[1]
     bad = env_step_kernel(0, 1, actions, scalars, wheels, outputs, cars, flags, tyre_rows, hint,
-                          obs, terms, consts, route_table)
+                          obs, terms, consts, route_bank, route_slots)
     if bad < 0:
         _fill_info_block(0, scalars, wheels, outputs, cars, flags, tyre_rows, terms, consts,
                          block)

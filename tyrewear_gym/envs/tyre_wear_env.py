@@ -21,6 +21,10 @@ does any shape other than ``(2,)``.
 | 0 | drive torque (> 0) or brake torque (< 0), fraction of the maximum | target slip ratio / ``slip_ratio_range`` (0.2): driven wheels when > 0, all wheels braking when < 0 |
 | 1 | front road-wheel angle / ``max_steer`` (0.6 rad), rate limited | target front slip angle / ``slip_angle_range`` (0.15 rad) |
 
+In ``TyreWear-v1`` the torque mode's steering angle is further scaled by ``v0^2 / (v^2 + v0^2)``
+(``steering_full_range_speed`` ``v0`` = 6 m/s) and offset by ``atan(L kappa)`` of the road
+under the car (``steering_follows_road``; :mod:`tyrewear_gym.envs.steering`).
+
 The maximum drive torque is 2800 N m at the wheels, limited further to 90 kW; braking is 7000 N m
 shared 60/40 front/rear, with ABS on by default (``VehicleParams.abs_enabled``).
 
@@ -39,7 +43,9 @@ weights in :class:`~tyrewear_gym.envs.config.RewardWeights`:
 ``progress * metres along the route - time * seconds - wear * mm^3 worn (4 tyres)
 - temperature * kelvin-seconds above 343 K - speeding * metres over the limit
 - verge * metre-seconds beyond the road's edge``, minus ``off_road`` once when the car goes
-beyond the verge, minus ``stall`` once when it stalls, plus ``success`` once when it finishes.
+beyond the verge, minus ``stall`` once when it stalls, plus ``success`` once when it finishes,
+plus the lane shaping ``lane * ((offset_before / w)^2 - (offset_after / w)^2)`` (``w`` the
+road's half width; 0 by default, 100 in ``TyreWear-v1``).
 ``python benchmarks/reward_balance.py`` drives the default cruise
 (``tyrewear_gym.drivers.CruiseController`` on the default route) and prints the terms per km:
 at the default weights (progress 0.4/m, time 1/s, wear 0.03/mm^3, speeding 2/m) it earns a
@@ -85,7 +91,7 @@ run), ``energy_J``, ``air_temperature``, ``reward_terms`` and ``is_success``.
 
 | Argument | Default | Meaning |
 |---|---|---|
-| route | "country" | built-in name, ``Route`` or JSON file path |
+| route | "country" | built-in name, ``Route`` or JSON file path; or a route family, a road drawn at every reset: ``"random"``, a ``RouteFamily`` or a list of routes |
 | vehicle, tyre | ``VehicleParams()``, its tyre | car and tyre parameters (dataclass or mapping) |
 | reward | ``RewardWeights()`` | reward weights (dataclass or mapping) |
 | action_mode | "torque" | "torque" or "slip" |
@@ -101,7 +107,10 @@ run), ``energy_J``, ``air_temperature``, ``reward_terms`` and ``is_success``.
 | render_mode | None | "rgb_array" or "human" |
 
 ``reset(options={"route": ..., "air_temperature": ...})`` changes the route or the air
-temperature from that episode on.
+temperature from that episode on. On a route family (``route="random"``: a seeded random road
+every episode; a list of routes: one of them every episode) each reset draws the episode's
+road from the env's generator, one integer draw before the randomisation's;
+``env.unwrapped.batch.route(0)`` is the road.
 
     >>> import gymnasium as gym, tyrewear_gym
     >>> env = gym.make("TyreWear-v0", route="straight")
@@ -114,6 +123,12 @@ temperature from that episode on.
 * v0: initial version. Since its first release (the package is not yet 1.0): the verge and
   the stall rule, ``episode_wear_rate`` in place of ``cumulative_wear`` in the observation, a
   default episode that varies with the seed (air, payload), traction control on by default.
+* v1 (``TyreWear-v1``, :mod:`tyrewear_gym.envs.versions`): the same dynamics, spaces and
+  weights, for RL code as it comes. The torque mode's steering action is a share of the
+  steering usable at the car's speed (``steering_full_range_speed=6``), relative to the road's
+  bend under the car (``steering_follows_road=True``); the stall rule applies from 3 s; the
+  reward's ``lane`` term (100) shapes it for keeping to the centreline (docs/MODEL.md section
+  13.4). This class's own defaults stay v0's.
 """
 
 from __future__ import annotations
@@ -196,6 +211,8 @@ class TyreWearEnv(gym.Env):
             self._batch = CarBatch(1, new)
             self.close()  # the renderer drew the old route
         self._batch.reset(np.zeros(1, dtype=np.int64), [self.np_random])
+        if self._renderer is not None and self._renderer.route != self._batch.route(0):
+            self.close()  # a route family drew another road
         self._episode_over = False
         self._trail.clear()
         if self.render_mode == "human":
@@ -232,7 +249,7 @@ class TyreWearEnv(gym.Env):
         from .rendering import CarView, Renderer  # lazy: pygame is an optional extra
 
         if self._renderer is None:
-            self._renderer = Renderer(self.config.route, self.config.vehicle)
+            self._renderer = Renderer(self._batch.route(0), self.config.vehicle)
         st = self._batch.state
         self._trail.append((float(st.x[0]), float(st.y[0])))
         view = CarView(

@@ -69,7 +69,10 @@ def _with_mask(info: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
 
 
 class TyreWearVectorEnv(VectorEnv):
-    """``num_envs`` cars of :class:`TyreWearEnv` on one route, in one batched simulation.
+    """``num_envs`` cars of :class:`TyreWearEnv` in one batched simulation, on one route, or
+    on a route family (``route="random"``, a list of routes, a
+    :class:`~tyrewear_gym.road.RouteFamily`) each car on its own road, drawn at each of its
+    resets (autoresets included) from its own generator, as a single env seeded alike draws it.
 
     Takes the keyword arguments of :class:`TyreWearEnv` (rendering excepted: render single
     environments), ``autoreset_mode`` (see the module's docstring) and ``with_info``: False

@@ -37,6 +37,7 @@ from itertools import accumulate
 from pathlib import Path
 
 from ..physics.constants import kmh
+from .family import RandomRoads, RouteFamily, RouteList
 from .io import load_route
 from .route import Route
 from .segments import LEFT, RIGHT, Segment, Straight, bend, shown
@@ -265,9 +266,19 @@ _REGISTRY: dict[str, Callable[[], Route]] = {
 }
 
 
+#: Built-in route families by name (:mod:`.family`): ``"random"``, a seeded random road every
+#: episode (:class:`~.family.RandomRoads` at its defaults).
+ROUTE_FAMILIES: dict[str, Callable[[], RouteFamily]] = {"random": RandomRoads}
+
+
 def list_routes() -> list[str]:
     """Names of the built-in routes."""
     return list(_REGISTRY)
+
+
+def list_route_families() -> list[str]:
+    """Names of the built-in route families (:data:`ROUTE_FAMILIES`)."""
+    return list(ROUTE_FAMILIES)
 
 
 def get_route(name: str) -> Route:
@@ -298,10 +309,44 @@ def resolve_route(route: Route | str | os.PathLike) -> Route:
         path = Path(route)
         if path.suffix == ".json" and path.is_file():
             return load_route(path)
+        family = (f"; {str(route)!r} is a route family, a road for every episode "
+                  "(resolve_roads)" if route in ROUTE_FAMILIES else "")
         raise ValueError(
             f"route {str(route)!r} is neither a known route ({', '.join(_REGISTRY)}) "
-            "nor an existing .json file"
+            f"nor an existing .json file{family}"
         )
     raise TypeError(
         f"route must be a Route, a route name or a path to a .json file, got {shown(route)}"
     )
+
+
+def resolve_roads(route: Route | RouteFamily | str | os.PathLike | list | tuple
+                  ) -> Route | RouteFamily:
+    """What ``route=`` of the environments names: a :class:`Route` (from itself, a built-in
+    name or a ``.json`` path, as :func:`resolve_route`), or a :class:`~.family.RouteFamily`
+    (itself, a built-in family's name, :data:`ROUTE_FAMILIES`, or a list or tuple of routes,
+    a :class:`~.family.RouteList`)."""
+    if isinstance(route, RouteFamily):
+        return route
+    if isinstance(route, str) and route in ROUTE_FAMILIES:
+        return _family(route)
+    if isinstance(route, (list, tuple)):
+        routes = []
+        for i, item in enumerate(route):
+            try:
+                routes.append(resolve_route(item))
+            except (TypeError, ValueError) as e:
+                raise type(e)(f"route[{i}]: {e}") from None
+        return RouteList(tuple(routes))
+    try:
+        return resolve_route(route)
+    except TypeError:
+        raise TypeError(f"route must be a Route, a route name ({', '.join(_REGISTRY)}), a "
+                        f"route family ({', '.join(ROUTE_FAMILIES)}, a RouteFamily or a list "
+                        f"of routes) or a path to a .json file, got {shown(route)}") from None
+
+
+@functools.cache
+def _family(name: str) -> RouteFamily:
+    """A registered family, made once (families are frozen)."""
+    return ROUTE_FAMILIES[name]()
