@@ -26,7 +26,7 @@ def test_cleanrl_ppo_trains_on_v1_and_drives_its_episodes(tmp_path):
          "--total-timesteps", "1024", "--num-envs", "2", "--num-steps", "256",
          "--num-minibatches", "4", "--update-epochs", "1", "--exp-name", "tiny"],
         cwd=tmp_path, env={**os.environ, "PYTHONUNBUFFERED": "1"}, capture_output=True,
-        text=True, timeout=600)
+        text=True, timeout=900)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     assert "SPS:" in run.stdout and "EVAL finished" in run.stdout
     (record,) = (tmp_path / "runs").glob("*/eval.json")

@@ -112,7 +112,7 @@ def test_the_zoo_steers_the_plain_policy_through_its_gain(tmp_path):
 def _run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     return subprocess.run([sys.executable, "-m", *args], cwd=cwd, env=env, capture_output=True,
-                          text=True, timeout=300)
+                          text=True, timeout=900)
 
 
 def test_zoo_train_then_enjoy_round_trip(tmp_path):

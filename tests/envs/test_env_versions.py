@@ -152,16 +152,28 @@ def test_a_reward_mapping_keeps_v1s_lane_shaping_and_an_instance_replaces_it():
     assert given.config.reward.lane == 0.0
 
 
-def test_the_lane_term_is_the_change_in_its_potential():
-    # Phi = -lane (offset / half_width)^2: the terms of an episode sum to Phi at its end.
+def _lane_terms(steps: int, steer: float) -> tuple[float, dict, bool]:
     env = gym.make(tyrewear_gym.LATEST_ENV_ID, route="straight")
     env.reset(seed=0)
-    total = 0.0
-    for _ in range(60):
-        *_, terminated, truncated, info = env.step(np.array([0.4, 0.15], dtype=np.float32))
+    total, terminated = 0.0, False
+    for _ in range(steps):
+        *_, terminated, truncated, info = env.step(np.array([0.4, steer], dtype=np.float32))
         total += info["reward_terms"]["lane"]
         if terminated or truncated:
             break
-    offset, half = info["lateral_offset"], env.unwrapped.config.route.half_width
-    assert abs(offset) > 1.0
+    return total, info, terminated
+
+
+def test_the_lane_term_is_the_change_in_its_potential():
+    # Phi = -lane (offset / half_width)^2: the terms so far sum to Phi where the car is.
+    total, info, terminated = _lane_terms(40, 0.05)
+    offset, half = info["lateral_offset"], 3.0
+    assert not terminated and abs(offset) > 1.0
     assert total == pytest.approx(-100.0 * (offset / half) ** 2, rel=1e-9)
+
+
+def test_a_terminated_episodes_lane_terms_sum_to_zero():
+    # Off the road, the terminal state's potential is 0: leaving costs what it costs in v0.
+    total, info, terminated = _lane_terms(400, 0.3)
+    assert terminated and not info["is_success"] and abs(info["lateral_offset"]) > 6.0
+    assert total == pytest.approx(0.0, abs=1e-9)

@@ -101,10 +101,10 @@ class RewardWeights:
         ``Phi(after) - Phi(before)`` of the potential ``Phi = -lane (offset / half_width)^2``
         (Ng, Harada and Russell, ICML 1999): drifting off the centreline costs at once, where
         otherwise only the verge and the end of the episode tell, and moving back pays the same
-        back. Over an episode the term sums to ``Phi`` at its end (it starts on the
-        centreline), so among finished trips it changes nothing about which is best beyond
-        where on the road the car stops. At 100 it is -100 at the road's edge and -400 at the
-        verge's end (3 m of verge on a 3 m half width), what leaving the road costs
+        back. The potential of the state an episode terminates in (finished, off the road,
+        stalled) is 0, so over a terminated episode the term sums to 0: it changes neither
+        which trip is best nor what leaving the road or stalling costs (over a truncated one
+        it sums to ``Phi`` where the car is). At 100, ``Phi`` is -100 at the road's edge
         (docs/MODEL.md section 13.4).
     """
 

@@ -320,7 +320,11 @@ def _place_car(i, scalars, wheels, outputs, cars, flags, tyre_rows, hint, obs, t
     end = _episode_end(scalars[vs.S_VX, i], cars[C_PROGRESS, i], cars[C_TIME, i],
                        place.offset, ra.half_width, finish, time_limit, records.rules)
     _write_reward(i, terms, cars, place.ds, tyres, scalars[vs.S_VX, i] - road.speed_limit,
-                  _lane_drift(offset_before, place.offset, ra.half_width),
+                  # The potential of a terminal state is 0 (Ng et al. 1999): an episode's
+                  # shaping then sums to 0 however it ends, so stopping is never a way out
+                  # of the lane's cost that leaving the road is not.
+                  _lane_drift(offset_before, 0.0 if end.terminated else place.offset,
+                              ra.half_width),
                   end, rw, control_period)
     flags[_F_SUCCESS, i], flags[_F_TERMINATED, i] = end.success, end.terminated
     flags[_F_TRUNCATED, i] = end.truncated
