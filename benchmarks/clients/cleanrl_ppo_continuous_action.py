@@ -8,7 +8,7 @@
 #     vector envs have no "final_info" list).
 # Added after training (it changes nothing before): the policy's mean action, with the run's
 # observation statistics, drives 5 default episodes of --env-id (seeds 10000-10004) and the
-# script prints each and how many finished ("EVAL ..."), and writes them to runs/<run>/eval.json.
+# script prints each (the four tyres' wear per km among it) and how many finished ("EVAL ..."), and writes them to runs/<run>/eval.json.
 #
 #     python benchmarks/clients/cleanrl_ppo_continuous_action.py \
 #         --env-id tyrewear_gym:TyreWear-v1 --no-cuda [--num-envs 8]
@@ -379,7 +379,9 @@ if __name__ == "__main__":
                 a = agent.actor_mean(torch.Tensor(x[None]).to(device)).cpu().numpy()[0]
             o, r, te, tr, info = ev.step(np.clip(a, -1, 1).astype(np.float32))
             done = te or tr
-        results.append({k: float(np.mean(info[k])) for k in ("distance", "speed", "time", "lateral_offset", "wear_mm3")} | {"success": bool(info["is_success"]), "terminated": bool(te)})
+        results.append({k: float(np.mean(info[k])) for k in ("distance", "speed", "time", "lateral_offset")}
+                       | {"wear_mm3_per_km": float(np.sum(info["wear_mm3"])) / max(float(info["distance"]), 1.0) * 1000.0}
+                       | {"success": bool(info["is_success"]), "terminated": bool(te)})
         print("EVAL", results[-1], flush=True)
     print("EVAL finished", sum(r["success"] for r in results), "of 5")
     json.dump(results, open(f"runs/{run_name}/eval.json", "w"))

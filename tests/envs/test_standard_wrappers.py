@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
+import pytest
 
 import tyrewear_gym
 
@@ -20,8 +21,9 @@ def _cleanrl_wrapped(env: gym.Env) -> gym.Env:
     return gym.wrappers.TransformReward(env, lambda r: float(np.clip(r, -10, 10)))
 
 
-def test_an_episode_under_the_standard_wrappers_is_recorded_and_finite():
-    env = _cleanrl_wrapped(gym.make(tyrewear_gym.ENV_ID, route="straight", time_limit=20.0))
+@pytest.mark.parametrize("env_id", [tyrewear_gym.LATEST_ENV_ID, tyrewear_gym.ENV_ID])
+def test_an_episode_under_the_standard_wrappers_is_recorded_and_finite(env_id):
+    env = _cleanrl_wrapped(gym.make(env_id, route="straight", time_limit=20.0))
     obs, _ = env.reset(seed=0)
     rng = np.random.default_rng(0)
     episodes = []
@@ -41,7 +43,7 @@ def test_an_episode_under_the_standard_wrappers_is_recorded_and_finite():
 
 def test_the_vector_env_under_the_standard_vector_wrappers():
     envs = gym.vector.SyncVectorEnv(
-        [lambda: gym.make(tyrewear_gym.ENV_ID, route="straight", time_limit=10.0)] * 2)
+        [lambda: gym.make(tyrewear_gym.LATEST_ENV_ID, route="straight", time_limit=10.0)] * 2)
     envs = gym.wrappers.vector.RecordEpisodeStatistics(envs)
     envs = gym.wrappers.vector.NormalizeObservation(envs)
     envs = gym.wrappers.vector.NormalizeReward(envs)
