@@ -19,7 +19,8 @@ code treats controllers and trained models alike::
 
 The controllers share one steering law (:class:`PathFollower`) and one speed loop
 (:class:`SpeedTracker`); they differ only in where their target speed comes from and in
-their gains.
+their gains. In an env that keeps the lane itself (``TyreWear-v2``), they steer with
+:class:`LaneTarget`, the offset to keep, and the env's lane-keeping law steers to it.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ from tyrewear_gym.envs.observation import (
     OBS_SIZE,
     SPEED_LIMIT_PREVIEW_M,
 )
-from tyrewear_gym.envs.steering import steering_gain
+from tyrewear_gym.envs.steering import stanley_angle, steering_gain
 from tyrewear_gym.vehicle import VehicleParams
 
 _VEHICLE = VehicleParams()
@@ -120,16 +121,36 @@ class PathFollower:
         kappa_ahead = kappa @ _interpolation_weights(self.feedforward_preview,
                                                      CURVATURE_PREVIEW_M)
         yaw_error = _column(x, "yaw_rate") - speed * kappa[:, 0]
-        delta = (np.arctan(self.wheelbase * kappa_ahead)
-                 - self.heading_gain * _column(x, "heading_error")
-                 - np.arctan(self.offset_gain * _column(x, "lateral_offset")
-                             / (speed + self.softening_speed))
-                 - self.yaw_damping * yaw_error)
+        delta = stanley_angle(0.0, _column(x, "lateral_offset"), _column(x, "heading_error"),
+                              speed, kappa_ahead, self.wheelbase, 0.0, self.heading_gain,
+                              self.offset_gain, self.softening_speed) - self.yaw_damping * yaw_error
         scale = self.max_steer
         if self.full_range_speed is not None:
             # The env's gain is at the forward speed as it is, reversing included.
             scale = scale * steering_gain(_column(x, "speed"), self.full_range_speed)
         return np.clip(delta / scale, -1.0, 1.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class LaneTarget:
+    """The steering action of an env whose lane-keeping law steers
+    (``EnvConfig.steering_keeps_lane``, ``TyreWear-v2``): the lateral offset to keep, as a
+    share of the road's half width (-1 to 1, left positive; 0: the centreline)."""
+
+    offset: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.offset, int | float) and -1.0 <= self.offset <= 1.0):
+            raise ValueError(f"LaneTarget.offset={self.offset!r}: expected a number in "
+                             "[-1, 1], a share of the half width")
+
+    def steer(self, x: np.ndarray) -> np.ndarray:
+        """Steering action for unscaled observations ``x`` (n, OBS_SIZE): the offset kept."""
+        return np.full(x.shape[0], float(self.offset))
+
+
+#: What a controller steers with: its own law, or the env's lane keeping.
+Steering = PathFollower | LaneTarget
 
 
 @dataclasses.dataclass(frozen=True)
@@ -226,7 +247,7 @@ class SpeedPlanner:
 class _Controller:
     """Base of the controllers: SB3's ``predict`` over :meth:`desired_speed`."""
 
-    steering: PathFollower
+    steering: Steering
     speed: SpeedTracker
     planner: SpeedPlanner
 
@@ -265,7 +286,7 @@ class CruiseController(_Controller):
     planning_decel: float = 2.0
     limit_fraction: float = SpeedPlanner.limit_fraction
     speed: SpeedTracker = dataclasses.field(default_factory=SpeedTracker)
-    steering: PathFollower = dataclasses.field(default_factory=PathFollower)
+    steering: Steering = dataclasses.field(default_factory=PathFollower)
 
     def __post_init__(self) -> None:
         self.planner = SpeedPlanner(lateral_accel_limit=self.lateral_accel_limit,

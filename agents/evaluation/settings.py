@@ -18,12 +18,13 @@ rows compare. Hence, chosen for issue 29 item 3:
 - a controller that drives torque actions only (cruise, eco, planner, a profile) is refused in
   an env of another action mode, whose actions it would misread;
 - except :data:`EVALUATION_SETTINGS`: how the episodes are drawn (``randomisation``,
-  ``air_temperature``, ``initial_speed``), when a stalled car's episode ends (``stall_grace``,
-  ``stall_speed``) and the threads that step it. Training sets these to learn (the plain
-  policy's hyperparameters start half its episodes rolling at 0-25 m/s and end a stall after
-  3 s, where evaluation starts from rest: ``agents/hyperparams/ppo_plain.yml``); an
-  evaluation sets them for all its agents alike, the env's defaults unless ``--env-kwargs``
-  gives them, so that models trained under different curricula meet the same episodes.
+  ``air_temperature``, ``initial_speed``), when a stalled car's episode ends
+  (``stall_grace``, ``stall_speed``, ``stall_time``) and the threads that step it. Training
+  sets these to learn (the plain policy's hyperparameters start half its episodes rolling at
+  0-25 m/s and end a stall after 3 s, where evaluation starts from rest:
+  ``agents/hyperparams/ppo_plain.yml``); an evaluation sets them for all its agents alike,
+  the env's defaults unless ``--env-kwargs`` gives them, so that models trained under
+  different curricula meet the same episodes.
   ``summary.md`` records the settings every row was driven in.
 
 Values are compared as the environment resolves them (:func:`tyrewear_gym.envs.make_config`),
@@ -37,7 +38,7 @@ import enum
 from collections.abc import Mapping
 from typing import Any
 
-from tyrewear_gym.drivers import CruiseController, EcoController, ProfileController
+from tyrewear_gym.drivers import CruiseController, EcoController, LaneTarget, ProfileController
 from tyrewear_gym.envs import EnvConfig, make_config
 from tyrewear_gym.road import Route
 
@@ -50,7 +51,7 @@ from .models import Agent, TrainedAgent
 #: module's docstring): the episodes' draw, the stall rule, the threads.
 EVALUATION_SETTINGS: frozenset[str] = frozenset({
     "randomisation", "air_temperature", "initial_speed", "stall_grace", "stall_speed",
-    "threads"})
+    "stall_time", "threads"})
 #: Agents that drive torque actions only.
 TORQUE_DRIVERS: tuple[type, ...] = (CruiseController, EcoController, ProfileController, Planner)
 #: An ``env_kwargs`` key whose fields live elsewhere in :class:`EnvConfig` (``tyre``:
@@ -185,7 +186,18 @@ def evaluation_env_kwargs(agents: Mapping[str, Agent], env_kwargs: Mapping[str, 
                     f"evaluated in the env settings it was trained with (leave {_key(path)} "
                     "out, or give the model's value)")
     settings = merged(base, given)
-    mode = _config(plan_route, settings, "the evaluation").action_mode
+    resolved = _config(plan_route, settings, "the evaluation")
+    mode = resolved.action_mode
+    if resolved.steering_keeps_lane:
+        source = models[0].who if models and "steering_keeps_lane" not in given \
+            else "--env-kwargs"
+        for label, agent in agents.items():
+            if isinstance(agent, TORQUE_DRIVERS) and not isinstance(
+                    getattr(agent, "steering", None), LaneTarget):
+                raise EnvSettingsConflict(
+                    f"agent {label!r} steers by road-wheel angle, but the evaluation's env has "
+                    f"steering_keeps_lane=True (from {source}), whose steering action is the "
+                    "offset to keep; evaluate it apart")
     if mode.value != "torque":
         source = models[0].who if models and "action_mode" not in given else "--env-kwargs"
         for label, agent in agents.items():

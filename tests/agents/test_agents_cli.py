@@ -229,6 +229,20 @@ def test_a_torque_controller_is_refused_in_a_models_slip_env():
         "action_mode": "slip"}
 
 
+def test_an_angle_steering_controller_is_refused_in_a_models_lane_keeping_env():
+    from agents.evaluation import EnvSettingsConflict, TrainedAgent, evaluation_env_kwargs
+    from tyrewear_gym.drivers import CruiseController, LaneTarget
+
+    lane = TrainedAgent(None, env_kwargs={"steering_keeps_lane": True}, path="k/model.zip")
+    with pytest.raises(EnvSettingsConflict, match="agent 'cruise' steers by road-wheel angle, "
+                       "but the evaluation's env has steering_keeps_lane=True \(from model "
+                       "k/model.zip"):
+        evaluation_env_kwargs({"k": lane, "cruise": CruiseController()}, {}, "straight")
+    kept = CruiseController(steering=LaneTarget())
+    assert evaluation_env_kwargs({"k": lane, "cruise": kept}, {}, "straight") == {
+        "steering_keeps_lane": True}
+
+
 # -- evaluate.py --out that cannot be written (issue 29 item 12) -------------------------------
 def _no_episode(*args, **kwargs):
     raise AssertionError("an episode ran before --out was checked")

@@ -113,6 +113,8 @@ def test_env_checkers_pass_without_warnings(route, env_id):
                                                                          "rgb_array"])
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_env_checkers_other_modes(kwargs, env_id):
+    if kwargs.get("action_mode") == "slip" and env_id == tyrewear_gym.LATEST_ENV_ID:
+        kwargs = {**kwargs, "steering_keeps_lane": False}  # v2 keeps the lane in torque mode
     env = _make_quietly(env_id, route="oval", time_limit=3.0, **kwargs)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -327,6 +329,38 @@ def test_the_stall_rule_reads_the_speed(speed, stalls):
     _, _, terminated, _, info = env.step(np.zeros(2, np.float32))
     assert terminated == stalls
     assert info["reward_terms"]["stall"] == (-env.config.reward.stall if stalls else 0.0)
+
+
+def test_with_a_stall_time_a_car_that_stops_and_moves_off_again_has_not_stalled():
+    # From 15 m/s, braked to a stop for 2 s, then driven on: below the 3 s of stall_time.
+    env = TyreWearEnv(route="straight", initial_speed=15.0, stall_grace=0.0, stall_time=3.0,
+                      randomisation={})
+    env.reset(seed=0)
+    stopped_for, terminated, info = 0.0, False, {}
+    while stopped_for < 2.0 and not terminated:
+        *_, terminated, _, info = env.step(np.array([-1.0, 0.0], np.float32))
+        stopped_for += env.config.control_period if info["speed"] < 1.0 else 0.0
+    assert not terminated and env.batch.cars.still[0] == pytest.approx(2.0)
+    for _ in range(50):
+        *_, terminated, _, info = env.step(np.array([1.0, 0.0], np.float32))
+        assert not terminated
+    assert info["speed"] > 5.0 and env.batch.cars.still[0] == 0.0
+
+
+def test_with_a_stall_time_a_car_stalls_once_it_has_stood_that_long():
+    env = TyreWearEnv(route="straight", initial_speed=15.0, stall_grace=0.0, stall_time=3.0,
+                      randomisation={})
+    env.reset(seed=0)
+    first_still = None
+    for _ in range(200):
+        *_, terminated, _, info = env.step(np.array([-1.0, 0.0], np.float32))
+        if first_still is None and info["speed"] < 1.0:
+            first_still = info["time"]
+        if terminated:
+            break
+    assert terminated and info["reward_terms"]["stall"] == -env.config.reward.stall
+    # The first step below the stall speed counts a control period of standing still.
+    assert info["time"] - first_still == pytest.approx(3.0 - env.config.control_period)
 
 
 def test_stall_speed_zero_turns_the_rule_off():

@@ -13,17 +13,18 @@ from tyrewear_gym.envs import EnvConfig, RewardWeights, core
 from tyrewear_gym.envs.config import RulesConsts
 from tyrewear_gym.vehicle import state as vs
 
-RULES = RulesConsts(verge_width=2.0, stall_speed=0.5, stall_grace=10.0)
+RULES = RulesConsts(verge_width=2.0, stall_speed=0.5, stall_grace=10.0, stall_time=2.0)
 FINISH, TIME_LIMIT, HALF_WIDTH = 1000.0, 300.0, 3.5
-RW = RewardWeights(lane=100.0).consts()
+RW = RewardWeights(lane=100.0, braking=20.0).consts()
 PERIOD = 0.1
 
 
 @settings(max_examples=200, deadline=None)
 @given(vx=st.floats(-5.0, 60.0), progress=st.floats(-10.0, 1100.0), time=st.floats(0.0, 400.0),
-       offset=st.floats(-10.0, 10.0))
-def test_an_episode_ends_by_exactly_one_rule_or_runs_on(vx, progress, time, offset):
-    end = core._episode_end(vx, progress, time, offset, HALF_WIDTH, FINISH, TIME_LIMIT, RULES)
+       offset=st.floats(-10.0, 10.0), still=st.floats(0.0, 5.0))
+def test_an_episode_ends_by_exactly_one_rule_or_runs_on(vx, progress, time, offset, still):
+    end = core._episode_end(vx, progress, time, still, offset, HALF_WIDTH, FINISH, TIME_LIMIT,
+                            RULES)
     finished = progress >= FINISH - core.FINISH_TOLERANCE
     assert end.beyond_edge == max(abs(offset) - HALF_WIDTH, 0.0)
     assert end.left_road == (end.beyond_edge > RULES.verge_width)
@@ -31,14 +32,15 @@ def test_an_episode_ends_by_exactly_one_rule_or_runs_on(vx, progress, time, offs
     assert end.terminated == (finished or end.left_road or end.stalled)
     assert not (end.terminated and end.truncated)  # truncation only of a running episode
     assert end.truncated == (not end.terminated and time >= TIME_LIMIT - 1e-9)
-    # Stalling: slow after the grace period, and never at the finish.
+    # Stalling: slow after the grace period for the stall time, and never at the finish.
     assert end.stalled == (not finished and vx < RULES.stall_speed
-                           and time >= RULES.stall_grace - 1e-9)
+                           and time >= RULES.stall_grace - 1e-9
+                           and still >= RULES.stall_time - 1e-9)
 
 
 def test_no_stall_rule_without_a_stall_speed():
-    rules = RulesConsts(verge_width=2.0, stall_speed=0.0, stall_grace=10.0)
-    end = core._episode_end(0.0, 10.0, 100.0, 0.0, HALF_WIDTH, FINISH, TIME_LIMIT, rules)
+    rules = RulesConsts(verge_width=2.0, stall_speed=0.0, stall_grace=10.0, stall_time=0.0)
+    end = core._episode_end(0.0, 10.0, 100.0, 50.0, 0.0, HALF_WIDTH, FINISH, TIME_LIMIT, rules)
     assert not end.stalled and not end.terminated
 
 
@@ -77,13 +79,15 @@ def test_a_car_standing_still_wears_per_km_over_the_least_step_distance():
 @settings(max_examples=100, deadline=None)
 @given(ds=st.floats(-5.0, 5.0), worn=st.floats(0.0, 1e-7), over=st.floats(0.0, 50.0),
        speed_over=st.floats(-20.0, 20.0), edge=st.floats(0.0, 5.0), left=st.booleans(),
-       stalled=st.booleans(), success=st.booleans(), drift=st.floats(-4.0, 4.0))
+       stalled=st.booleans(), success=st.booleans(), drift=st.floats(-4.0, 4.0),
+       rise=st.floats(-30.0, 30.0))
 def test_the_reward_is_the_sum_of_its_terms_each_with_its_sign(ds, worn, over, speed_over, edge,
-                                                               left, stalled, success, drift):
+                                                               left, stalled, success, drift,
+                                                               rise):
     b = _batch(1).buffers
     end = core.EpisodeEnd(edge, left, stalled, success, left or stalled or success, False)
-    core._write_reward(0, b.terms, b.cars, ds, core.TyreToll(worn, over), speed_over, drift, end,
-                       RW, PERIOD)
+    core._write_reward(0, b.terms, b.cars, ds, core.TyreToll(worn, over), speed_over, drift,
+                       rise, end, RW, PERIOD)
     t = dict(zip(core.REWARD_TERMS, b.terms[0]))
     assert t["progress"] == RW.progress * ds
     assert t["time"] == -RW.time * PERIOD
@@ -95,6 +99,7 @@ def test_the_reward_is_the_sum_of_its_terms_each_with_its_sign(ds, worn, over, s
     assert t["stall"] == (-RW.stall if stalled else 0.0)
     assert t["success"] == (RW.success if success else 0.0)
     assert t["lane"] == -RW.lane * drift
+    assert t["braking"] == -RW.braking * rise
     total = 0.0
     for value in b.terms[0]:
         total += value

@@ -106,6 +106,17 @@ class RewardWeights:
         which trip is best nor what leaving the road or stalling costs (over a truncated one
         it sums to ``Phi`` where the car is). At 100, ``Phi`` is -100 at the road's edge
         (docs/MODEL.md section 13.4).
+    braking: the braking shaping's scale, per m/s (0: off). Each step earns
+        ``Phi(after) - Phi(before)`` of ``Phi = -braking * overspeed``, the forward speed above
+        the braking envelope of the speed limits of the next 300 m
+        (:func:`~tyrewear_gym.envs.shaping.braking_envelope`), with ``Phi = 0`` in a terminal
+        state as for ``lane``: heading into a bend too fast costs as soon as the bend's limit
+        is within reach of the envelope, before the ``speeding`` term can, and braking down to
+        the envelope pays it back (docs/MODEL.md section 13.5).
+    braking_deceleration: the envelope's deceleration, m/s^2. 2.0: gentler than the 3.4 m/s^2
+        that AASHTO's stopping-sight distances take as comfortable for most drivers (*A Policy
+        on Geometric Design of Highways and Streets*, 7th ed., 2018, section 3.2.2), so the
+        envelope asks for no braking a driver would find hard.
     """
 
     progress: float = field(0.4, check=number, ge=0.0)
@@ -119,6 +130,9 @@ class RewardWeights:
     stall: float = field(400.0, check=number, ge=0.0)
     success: float = field(50.0, check=number, ge=0.0)
     lane: float = field(0.0, check=number, ge=0.0)
+    braking: float = field(0.0, check=number, ge=0.0)
+    braking_deceleration: float = field(2.0, check=number, gt=0.0)
+    braking_floor: float = field(0.0, check=number, ge=0.0, le=1.0)
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -140,6 +154,7 @@ class RulesConsts(NamedTuple):
     verge_width: float
     stall_speed: float
     stall_grace: float
+    stall_time: float
 
 
 #: The default episode's air temperature, K, sampled at each reset: 5 to 30 C, around WLTP's
@@ -222,6 +237,10 @@ class EnvConfig:
         pace; no built-in route asks a car to stop). 0 turns the rule off.
     stall_grace: s from the start before the stall rule applies (10: a car from rest is
         moving well before that; ``TyreWear-v1``: 3, docs/MODEL.md section 13.2).
+    stall_time: s a car must have been slower than ``stall_speed`` without a break for it to
+        have stalled (0, default: at once; ``TyreWear-v2``: 3). Above 0, a car that brakes to a
+        stop may move off again, and a learner finds out what moving off is worth rather than
+        only that the episode ended (docs/MODEL.md section 13.5).
     steering_full_range_speed: m/s, or ``None`` (default, ``TyreWear-v0``): the torque mode's
         steering action is then the road-wheel angle as a share of ``max_steer``. Given, the
         angle is further scaled by :func:`~tyrewear_gym.envs.steering.steering_gain` at the
@@ -233,6 +252,14 @@ class EnvConfig:
         kinematic path has the road's curvature under the car (``atan(L kappa)``,
         :func:`~tyrewear_gym.envs.steering.road_angle`), so that a zero action follows the road
         (``TyreWear-v1``: True; False, default, ``TyreWear-v0``: a zero action drives straight).
+    steering_keeps_lane: the torque mode's steering action is the lateral offset to keep, as
+        a share of the road's half width (+1: the left edge), and the steering angle is what
+        the Stanley lane-keeping law asks for it
+        (:func:`~tyrewear_gym.envs.steering.lane_keeping_angle`, docs/MODEL.md section 13.5):
+        a zero action keeps to the centreline, and the car leaves the road only where the
+        tyres cannot give what the law asks (``TyreWear-v2``: True; False, default). It
+        replaces the two settings above, which must then be left at their defaults, and has
+        no meaning in the slip mode, whose steering is a slip angle.
     threads: threads the batched step runs its cars on; ``None`` (default): one below
         :data:`PARALLEL_MIN_CARS` cars, one per core from there (threads cost more than they
         save on small batches). The single env always steps on the calling thread. Any count
@@ -261,9 +288,11 @@ class EnvConfig:
     verge_width: float = field(3.0, check=number, ge=0.0)
     stall_speed: float = field(1.0, check=number, ge=0.0)
     stall_grace: float = field(10.0, check=number, ge=0.0)
+    stall_time: float = field(0.0, check=number, ge=0.0, le=60.0)
     steering_full_range_speed: float | None = field(None, check=optional(number), gt=0.0,
                                                     le=MAX_FULL_RANGE_SPEED)
     steering_follows_road: bool = field(False, check=boolean)
+    steering_keeps_lane: bool = field(False, check=boolean)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "route", resolve_roads(self.route))
@@ -283,6 +312,25 @@ class EnvConfig:
             raise ValueError(f"laps={self.laps}: route {self.route.name!r} {open_}; "
                              "only closed routes have laps")
         self._check_cold_pressure()
+        self._check_lane_keeping()
+
+    def _check_lane_keeping(self) -> None:
+        """``steering_keeps_lane`` gives the steering action its own meaning: refuse the
+        settings it would override, and the slip mode."""
+        if not self.steering_keeps_lane:
+            return
+        overridden = [f"{name}={getattr(self, name)!r}" for name, default in
+                      (("steering_full_range_speed", None), ("steering_follows_road", False))
+                      if getattr(self, name) != default]
+        if overridden:
+            raise ValueError(f"steering_keeps_lane=True with {', '.join(overridden)}: the "
+                             "lane-keeping law sets the angle itself; leave those at "
+                             "None and False")
+        if self.action_mode is not ActionMode.TORQUE:
+            raise ValueError(f"steering_keeps_lane=True with action_mode="
+                             f"{self.action_mode.value!r}: lane keeping steers the torque "
+                             "mode; the slip mode's steering is a slip angle (pass "
+                             "steering_keeps_lane=False with it)")
 
     def _check_substeps(self) -> None:
         """Resolve ``n_substeps=None`` to substeps of :data:`TARGET_SUBSTEP` at most, and
@@ -361,7 +409,7 @@ class EnvConfig:
     def rules(self) -> RulesConsts:
         """The episode's rules as a named tuple of floats, for the compiled step."""
         return RulesConsts(float(self.verge_width), float(self.stall_speed),
-                           float(self.stall_grace))
+                           float(self.stall_grace), float(self.stall_time))
 
     def replace(self, **changes: object) -> EnvConfig:
         return dataclasses.replace(self, **changes)

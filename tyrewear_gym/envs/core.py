@@ -27,14 +27,15 @@ from ..vehicle.dynamics import N_SCRATCH, advance_car, load_transfer_gain
 from ..vehicle.params import N_WHEELS
 from . import observation as ob
 from .config import ActionMode, EnvConfig, RewardWeights, RulesConsts
-from .steering import road_angle_kernel, steering_gain_kernel
+from .shaping import lane_drift, overspeed
+from .steering import lane_keeping_angle_kernel, road_angle_kernel, steering_gain_kernel
 from .threads import batch_threads, run_parts
 
 #: Names of the reward's terms, in the order of :attr:`CarBatch.terms` columns.
 REWARD_TERMS: tuple[str, ...] = ("progress", "time", "wear", "temperature", "speeding",
-                                 "verge", "off_road", "stall", "success", "lane")
+                                 "verge", "off_road", "stall", "success", "lane", "braking")
 (_T_PROGRESS, _T_TIME, _T_WEAR, _T_TEMPERATURE, _T_SPEEDING, _T_VERGE, _T_OFF_ROAD, _T_STALL,
- _T_SUCCESS, _T_LANE) = range(len(REWARD_TERMS))
+ _T_SUCCESS, _T_LANE, _T_BRAKING) = range(len(REWARD_TERMS))
 
 #: Observations are clipped to +-this (slip ratios of a spinning wheel reach hundreds).
 OBS_CLIP: float = 10.0
@@ -70,7 +71,7 @@ _SLOT_CURVATURE, _SLOT_SPEED_LIMIT, _SLOT_GRADE = range(3)
 
 class Cars(NamedTuple):
     """Per-car quantities of the environment beyond the vehicle's state, (n,) each; the rows
-    of one ``(15, n)`` buffer, so the compiled step takes one array for all of them (and
+    of one ``(fields, n)`` buffer, so the compiled step takes one array for all of them (and
     indexes it by the ``C_`` rows, as it does the vehicle's buffers).
 
     time: s since the start. progress: m along the route, unwrapped over laps. s_local: m
@@ -80,7 +81,11 @@ class Cars(NamedTuple):
     car, rise over run. odometer: m driven since the start (the speed integrated, at least
     :data:`WEAR_RATE_MIN_SPEED`), for wear per km. reward: last step's. u0, u1: last step's
     physical controls. curvature: the road's under the car, 1/m (the steering's feed-forward,
-    :attr:`~tyrewear_gym.envs.config.EnvConfig.steering_follows_road`).
+    :attr:`~tyrewear_gym.envs.config.EnvConfig.steering_follows_road`). overspeed: m/s above
+    the braking envelope of the limits ahead, the braking shaping's state
+    (:func:`~tyrewear_gym.envs.shaping.overspeed`; 0 while that shaping is off). still: s
+    the car has been slower than the stall speed without a break
+    (:attr:`~tyrewear_gym.envs.config.EnvConfig.stall_time`).
     """
 
     time: np.ndarray
@@ -98,6 +103,8 @@ class Cars(NamedTuple):
     u0: np.ndarray
     u1: np.ndarray
     curvature: np.ndarray
+    overspeed: np.ndarray
+    still: np.ndarray
 
 
 class StepBuffers(NamedTuple):
@@ -153,7 +160,8 @@ _N_ROUTE_ROWS = len(SAMPLED_FIELDS)
 
 
 (C_TIME, C_PROGRESS, C_S_LOCAL, C_OFFSET, C_HEADING_ERROR, C_MASS, C_T_AIR, C_ROAD_FACTOR,
- C_SURFACE, C_GRADE, C_ODOMETER, C_REWARD, C_U0, C_U1, C_CURVATURE) = range(len(Cars._fields))
+ C_SURFACE, C_GRADE, C_ODOMETER, C_REWARD, C_U0, C_U1, C_CURVATURE, C_OVERSPEED,
+ C_STILL) = range(len(Cars._fields))
 # Rows of the (3, n) flags buffer and of the (2, n, 4) per-tyre buffer: the wear rate over the
 # last step and the wear before it (from which, and the state, the tyre life is projected when
 # it is asked for: :func:`tyre_life_kernel`).
@@ -219,7 +227,7 @@ def _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, ti
 StepConsts = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples natively
     "StepConsts",
     ["mode", "action_scale_0", "action_scale_1", "dt", "n_substeps", "control_period",
-     "steering_full_range_speed", "steering_follows_road"],
+     "steering_full_range_speed", "steering_follows_road", "steering_keeps_lane"],
     module=__name__)
 
 #: Everything constant that :func:`env_step_kernel` takes, packed into one float64 array (one
@@ -228,11 +236,11 @@ StepConsts = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples n
 #: vehicle's slip targets given, so that making it does not search the tyre's force peak).
 STEP_RECORDS = PackedRecords(
     "StepRecords",
-    step=StepConsts(TORQUE_MODE, 1.0, 1.0, 0.02, 5, 0.1, 0.0, False),
+    step=StepConsts(TORQUE_MODE, 1.0, 1.0, 0.02, 5, 0.1, 0.0, False, False),
     vehicle=VehicleParams(abs_slip=-0.1, tc_slip=0.1).consts(),
     tyre=TyreParams().consts(),
     reward=RewardWeights().consts(),
-    rules=RulesConsts(1.0, 1.0, 1.0),
+    rules=RulesConsts(1.0, 1.0, 1.0, 1.0),
 )
 unpack_step_records = STEP_RECORDS.unpack
 
@@ -284,16 +292,36 @@ def observe_kernel(scalars, wheels, outputs, cars, tyre_rows, route_bank, route_
                            route_slots[slot, K_TIME_LIMIT], route_slots[slot, K_FINISH])
 
 
+@kernel
+def overspeed_kernel(scalars, cars, route_bank, route_slots, index, deceleration, floor):
+    """The overspeed row of the cars in ``index`` (:func:`~tyrewear_gym.envs.shaping.overspeed`
+    at braking ``deceleration``, m/s^2), each on its route slot's road."""
+    for k in range(index.shape[0]):
+        i = index[k]
+        ra = slot_route(route_bank, route_slots, car_slot(i, route_slots))
+        cars[C_OVERSPEED, i] = overspeed(ra, cars[C_S_LOCAL, i], scalars[vs.S_VX, i],
+                                         deceleration, floor)
+
+
 @kernel_inline
-def _drive_car(i, actions, scalars, wheels, outputs, cars, tyre_rows, records, lag, w_scr):
+def _drive_car(i, actions, scalars, wheels, outputs, cars, tyre_rows, records, lag, w_scr,
+               half_width):
     """Car ``i``'s drive over the step (:func:`env_step_kernel`), before anything of its
-    road is read: the actions scaled, then the vehicle's substeps."""
+    road but its ``half_width`` (m) is read: the actions scaled, then the vehicle's
+    substeps."""
     st, c, tc = records.step, records.vehicle, records.tyre
     cars[C_U0, i] = min(max(actions[i, 0], -1.0), 1.0) * st.action_scale_0
-    cars[C_U1, i] = min(max(actions[i, 1], -1.0), 1.0) * st.action_scale_1
-    if st.mode == TORQUE_MODE:
-        cars[C_U1, i] = steering_target(cars[C_U1, i], scalars[vs.S_VX, i],
+    steer = min(max(actions[i, 1], -1.0), 1.0)
+    if st.mode == TORQUE_MODE and st.steering_keeps_lane:
+        # The action is the offset to keep, a share of the half width; the law's angle.
+        cars[C_U1, i] = lane_keeping_angle_kernel(
+            steer * half_width, cars[C_OFFSET, i], cars[C_HEADING_ERROR, i],
+            scalars[vs.S_VX, i], cars[C_CURVATURE, i], c.wheelbase, c.lf)
+    elif st.mode == TORQUE_MODE:
+        cars[C_U1, i] = steering_target(steer * st.action_scale_1, scalars[vs.S_VX, i],
                                         cars[C_CURVATURE, i], st, c.wheelbase)
+    else:
+        cars[C_U1, i] = steer * st.action_scale_1
     for w in range(N_WHEELS):
         tyre_rows[_R_WEAR_BEFORE, i, w] = wheels[vs.W_WEAR, i, w]
     advance_car(scalars, wheels, outputs, i, st.mode, cars[C_U0, i], cars[C_U1, i],
@@ -317,15 +345,23 @@ def _place_car(i, scalars, wheels, outputs, cars, flags, tyre_rows, hint, obs, t
     cars[C_SURFACE, i] = cars[C_ROAD_FACTOR, i] * road.friction
     cars[C_GRADE, i] = road.grade
     cars[C_CURVATURE, i] = road.curvature
-    end = _episode_end(scalars[vs.S_VX, i], cars[C_PROGRESS, i], cars[C_TIME, i],
+    vx = scalars[vs.S_VX, i]
+    cars[C_STILL, i] = cars[C_STILL, i] + control_period if vx < records.rules.stall_speed \
+        else 0.0
+    end = _episode_end(vx, cars[C_PROGRESS, i], cars[C_TIME, i], cars[C_STILL, i],
                        place.offset, ra.half_width, finish, time_limit, records.rules)
+    # The potential of a terminal state is 0 (Ng et al. 1999): an episode's shaping then sums
+    # to 0 however it ends, so stopping is never a way out of a shaping's cost that leaving
+    # the road is not.
+    overspeed_before = cars[C_OVERSPEED, i]
+    cars[C_OVERSPEED, i] = 0.0
+    if rw.braking > 0.0 and not end.terminated:
+        cars[C_OVERSPEED, i] = overspeed(ra, place.s, scalars[vs.S_VX, i],
+                                         rw.braking_deceleration, rw.braking_floor)
     _write_reward(i, terms, cars, place.ds, tyres, scalars[vs.S_VX, i] - road.speed_limit,
-                  # The potential of a terminal state is 0 (Ng et al. 1999): an episode's
-                  # shaping then sums to 0 however it ends, so stopping is never a way out
-                  # of the lane's cost that leaving the road is not.
-                  _lane_drift(offset_before, 0.0 if end.terminated else place.offset,
-                              ra.half_width),
-                  end, rw, control_period)
+                  lane_drift(offset_before, 0.0 if end.terminated else place.offset,
+                             ra.half_width),
+                  cars[C_OVERSPEED, i] - overspeed_before, end, rw, control_period)
     flags[_F_SUCCESS, i], flags[_F_TERMINATED, i] = end.success, end.terminated
     flags[_F_TRUNCATED, i] = end.truncated
     _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, time_limit,
@@ -365,7 +401,8 @@ def env_step_kernel(lo, hi, actions, scalars, wheels, outputs, cars, flags, tyre
     ra = slot_route(route_bank, route_slots, 0)
     finish, time_limit = route_slots[0, K_FINISH], route_slots[0, K_TIME_LIMIT]
     for i in range(lo, hi):
-        _drive_car(i, actions, scalars, wheels, outputs, cars, tyre_rows, records, lag, w_scr)
+        _drive_car(i, actions, scalars, wheels, outputs, cars, tyre_rows, records, lag, w_scr,
+                   route_slots[car_slot(i, route_slots), K_HALF_WIDTH])
         if per_car_routes:  # a route family: each car on its own slot's road
             _place_car(i, scalars, wheels, outputs, cars, flags, tyre_rows, hint, obs, terms,
                        records, slot_route(route_bank, route_slots, i),
@@ -428,14 +465,15 @@ def _tyre_toll(i, scalars, wheels, cars, tyre_rows, threshold, control_period):
 
 
 @kernel_inline
-def _episode_end(vx, progress, time, offset, half_width, finish, time_limit, ru):
-    """Whether a car at ``progress`` (m), ``time`` (s), ``offset`` (m) and speed ``vx`` (m/s)
-    has finished, left the road, stalled or run out of time (the rules ``ru``)."""
+def _episode_end(vx, progress, time, still, offset, half_width, finish, time_limit, ru):
+    """Whether a car at ``progress`` (m), ``time`` (s), ``offset`` (m) and speed ``vx`` (m/s),
+    ``still`` s slower than the stall speed, has finished, left the road, stalled or run out of
+    time (the rules ``ru``)."""
     beyond_edge = max(abs(offset) - half_width, 0.0)
     left_road = beyond_edge > ru.verge_width
     done = progress >= finish - FINISH_TOLERANCE
     stalled = (not done and ru.stall_speed > 0.0 and vx < ru.stall_speed
-               and time >= ru.stall_grace - 1e-9)
+               and time >= ru.stall_grace - 1e-9 and still >= ru.stall_time - 1e-9)
     terminated = done or left_road or stalled
     truncated = (not terminated) and time >= time_limit - 1e-9
     return EpisodeEnd(beyond_edge, left_road, stalled, done and not left_road, terminated,
@@ -443,19 +481,12 @@ def _episode_end(vx, progress, time, offset, half_width, finish, time_limit, ru)
 
 
 @kernel_inline
-def _lane_drift(offset_before, offset_after, half_width):
-    """How much further from the centreline a step took the car, in half widths squared:
-    ``(after / w)^2 - (before / w)^2``, minus the step's change in the lane shaping's potential
-    per unit weight (:attr:`~tyrewear_gym.envs.config.RewardWeights.lane`)."""
-    return (offset_after * offset_after - offset_before * offset_before) / (
-        half_width * half_width)
-
-
-@kernel_inline
-def _write_reward(i, terms, cars, ds, tyres, speed_over_limit, drift, end, rw, control_period):
+def _write_reward(i, terms, cars, ds, tyres, speed_over_limit, drift, overspeed_rise, end, rw,
+                  control_period):
     """Car ``i``'s reward terms (:data:`REWARD_TERMS`, docs/MODEL.md section 11) and their sum
     for the step: progress ``ds`` (m), the tyres' toll, the speed over the limit (m/s), the
-    lane ``drift`` (:func:`_lane_drift`) and how the episode ends."""
+    lane ``drift`` (:func:`~tyrewear_gym.envs.shaping.lane_drift`), the rise of the overspeed
+    above the braking envelope (m/s) and how the episode ends."""
     terms[i, _T_PROGRESS] = rw.progress * ds
     terms[i, _T_TIME] = -rw.time * control_period
     terms[i, _T_WEAR] = -rw.wear * tyres.worn * MM3_PER_M3
@@ -466,6 +497,7 @@ def _write_reward(i, terms, cars, ds, tyres, speed_over_limit, drift, end, rw, c
     terms[i, _T_STALL] = -rw.stall if end.stalled else 0.0
     terms[i, _T_SUCCESS] = rw.success if end.success else 0.0
     terms[i, _T_LANE] = -rw.lane * drift
+    terms[i, _T_BRAKING] = -rw.braking * overspeed_rise
     total = 0.0
     for j in range(terms.shape[1]):
         total += terms[i, j]
@@ -690,7 +722,8 @@ class CarBatch:
             dt=config.control_period / config.n_substeps, n_substeps=int(config.n_substeps),
             control_period=float(config.control_period),
             steering_full_range_speed=float(config.steering_full_range_speed or 0.0),
-            steering_follows_road=bool(config.steering_follows_road))
+            steering_follows_road=bool(config.steering_follows_road),
+            steering_keeps_lane=bool(config.steering_keeps_lane))
         # The step's constants as STEP_RECORDS packs them (writable like every buffer: a
         # read-only array is another type to numba, and a pickle would not keep the flag).
         self._consts = STEP_RECORDS.pack(step=step, vehicle=config.vehicle.consts(),
@@ -835,7 +868,7 @@ class CarBatch:
         cars.t_air[idx] = t_air
         cars.road_factor[idx] = friction
         for name in ("time", "progress", "s_local", "offset", "heading_error", "odometer",
-                     "reward", "u0", "u1"):
+                     "reward", "u0", "u1", "overspeed", "still"):
             getattr(cars, name)[idx] = 0.0
         self.hint[idx] = 0  # the start of the route: a local search finds the car
         self._tyre_rows[:, idx] = 0.0
@@ -846,6 +879,9 @@ class CarBatch:
         cars.surface[idx] = cars.road_factor[idx] * start.friction
         cars.grade[idx] = start.grade
         cars.curvature[idx] = start.curvature
+        if cfg.reward.braking > 0.0:
+            overspeed_kernel(scalars, self._cars, routes.bank, routes.slots, idx,
+                             cfg.reward.braking_deceleration, cfg.reward.braking_floor)
         observe_kernel(scalars, wheels, self.outputs.buffer, self._cars, self._tyre_rows,
                        routes.bank, routes.slots, idx, self.obs)
 

@@ -1,0 +1,65 @@
+"""The reward's potential-based shaping terms (docs/MODEL.md sections 13.4 and 13.5).
+
+Each term earns ``Phi(after) - Phi(before)`` of a potential ``Phi`` of the car's state
+(Ng, Harada and Russell, ICML 1999), with ``Phi = 0`` in the state an episode terminates in:
+over a terminated episode the term sums to 0, so it changes neither which trip is best nor
+what leaving the road or stalling costs. What it changes is *when* a learner is told.
+
+- **Lane** (``RewardWeights.lane``): ``Phi = -lane (offset / half_width)^2``.
+- **Braking** (``RewardWeights.braking``): ``Phi = -braking * max(v - v_brake, 0)``, with
+  ``v_brake`` the braking envelope of the speed limits ahead (:func:`braking_envelope`): the
+  fastest a car may be going here and still come down to every limit within the look-ahead at
+  ``RewardWeights.braking_deceleration``. The speeding term prices a car once it is over a
+  limit; this one prices, from the moment it shows, the overspeed a car is heading into, and
+  pays it back as the car brakes down to the envelope.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .._jit import kernel, kernel_inline
+from ..road.projection import sample_profile
+
+#: Spacing of the braking envelope's stations ahead of the car, m.
+BRAKING_STATION_SPACING: float = 10.0
+#: The braking envelope's look-ahead, m: at the default 2 m/s^2 it covers coming down from
+#: 130 km/h (36.1 m/s) to 50 km/h (13.9 m/s), 278 m.
+BRAKING_LOOK_AHEAD: float = 300.0
+_N_BRAKING_STATIONS: int = int(round(BRAKING_LOOK_AHEAD / BRAKING_STATION_SPACING)) + 1
+
+
+@kernel_inline
+def lane_drift(offset_before, offset_after, half_width):
+    """How much further from the centreline a step took the car, in half widths squared:
+    ``(after / w)^2 - (before / w)^2``, minus the step's change in the lane shaping's potential
+    per unit weight."""
+    return (offset_after * offset_after - offset_before * offset_before) / (
+        half_width * half_width)
+
+
+@kernel
+def braking_envelope(ra, s, deceleration):
+    """The braking envelope at ``s`` (m) on the road ``ra``, m/s: the least over stations
+    ``d`` = 0, 10, ..., 300 m ahead of ``sqrt(limit(s + d)^2 + 2 a d)``, the speed from which
+    braking at ``a = deceleration`` (m/s^2) meets the limit at ``s + d`` (uniform deceleration,
+    ``v^2 = v_limit^2 + 2 a d``). Past the end of an open route the last sample's limit holds."""
+    best = math.inf
+    for k in range(_N_BRAKING_STATIONS):
+        d = k * BRAKING_STATION_SPACING
+        limit = sample_profile(ra, s + d).speed_limit
+        best = min(best, math.sqrt(limit * limit + 2.0 * deceleration * d))
+    return best
+
+
+@kernel
+def overspeed(ra, s, vx, deceleration, floor_share):
+    """How far forward speed ``vx`` (m/s) at ``s`` (m) lies outside the band from
+    ``floor_share`` times the braking envelope (:func:`braking_envelope`) up to the envelope,
+    m/s; 0 within it."""
+    envelope = braking_envelope(ra, s, deceleration)
+    return max(vx - envelope, 0.0) + max(floor_share * envelope - vx, 0.0)
+
+
+__all__ = ["BRAKING_LOOK_AHEAD", "BRAKING_STATION_SPACING", "braking_envelope", "lane_drift",
+           "overspeed"]
