@@ -46,3 +46,16 @@ TyreWear-v1:
   n_timesteps: 1000000
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: true}
+
+# PPO for TyreWear-v2 (the newest) with stable-baselines3's defaults throughout and nothing
+# from agents/: v2 keeps the lane itself (the steering action is the offset to keep), shapes the
+# reward for braking ahead of lower limits, and lets a car that stops move off again within
+# 3 s (tyrewear_gym/envs/versions.py). Eight envs, as CleanRL's 8-env runs, and the zoo
+# normalises the observation and the reward (docs/MODEL.md section 13.5 has the runs):
+#   python -m rl_zoo3.train --algo ppo --env TyreWear-v2 --gym-packages tyrewear_gym \
+#       --conf-file agents/hyperparams/ppo_plain.yml
+TyreWear-v2:
+  n_envs: 8
+  n_timesteps: 1000000
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: true}

@@ -150,9 +150,9 @@ def test_zoo_trains_a_policy_cloned_from_a_teacher(tmp_path):
     assert np.all(model.policy.log_std.exp().detach().numpy() < 0.5)
 
 
-def test_zoo_trains_and_enjoys_v1_at_sb3s_defaults(tmp_path):
-    """TyreWear-v1's entry of ppo_plain.yml: SB3's PPO at its defaults, nothing from agents/
-    (the README's command, with a tiny budget on the command line)."""
+def test_zoo_trains_and_enjoys_the_newest_id_at_sb3s_defaults(tmp_path):
+    """The newest ID's (TyreWear-v2) entry of ppo_plain.yml: SB3's PPO at its defaults,
+    nothing from agents/ (the README's command, with a tiny budget on the command line)."""
     latest = tyrewear_gym.LATEST_ENV_ID
     entry = load_hyperparams("ppo", HYPERPARAMS_DIR / "ppo_plain.yml", env_id=latest)
     assert entry.to_zoo_dict().get("env_wrapper") is None

@@ -1,9 +1,13 @@
-"""The registered interfaces: ``TyreWear-v1`` (the newest) against ``TyreWear-v0``.
+"""The registered interfaces: ``TyreWear-v2`` (the newest) and ``TyreWear-v1`` against
+``TyreWear-v0``.
 
 v1 departs from v0 only in :data:`~tyrewear_gym.envs.versions.V1_DEFAULTS`: its steering
 action is a share of the steering the car can use at its speed, relative to the road's bend
 under the car (:mod:`tyrewear_gym.envs.steering`), its stall rule applies from 3 s, and it
-shapes the reward for keeping to the lane (docs/MODEL.md section 13).
+shapes the reward for keeping to the lane (docs/MODEL.md section 13). v2 departs from v0 only
+in :data:`~tyrewear_gym.envs.versions.V2_DEFAULTS`: its steering action is the lateral offset
+a lane-keeping law steers to, and it shapes the reward for braking ahead of lower limits too
+(section 13.5).
 """
 
 from __future__ import annotations
@@ -19,9 +23,10 @@ from hypothesis import strategies as st
 import tyrewear_gym
 from tyrewear_gym.envs import make_config
 from tyrewear_gym.envs.steering import steering_gain
-from tyrewear_gym.envs.versions import v1_kwargs
+from tyrewear_gym.envs.versions import VERSIONS, v1_kwargs, v2_kwargs
 from tyrewear_gym.vehicle import VehicleParams
 
+V1, V2 = "TyreWear-v1", "TyreWear-v2"
 ACTIONS = np.random.default_rng(5).uniform(-1.0, 1.0, (120, 2)).astype(np.float32)
 
 
@@ -37,7 +42,7 @@ def _drive(env: gym.Env, seed: int = 3) -> list[np.ndarray]:
 
 
 def test_v1_is_v0_with_its_two_defaults():
-    v1 = gym.make(tyrewear_gym.LATEST_ENV_ID).unwrapped.config
+    v1 = gym.make(V1).unwrapped.config
     assert v1.steering_full_range_speed == 6.0 and v1.stall_grace == 3.0
     assert v1.steering_follows_road is True
     assert v1.reward.lane == 100.0
@@ -47,7 +52,7 @@ def test_v1_is_v0_with_its_two_defaults():
 
 
 def test_the_raw_interface_is_one_keyword_away_and_bit_identical_to_v0():
-    raw = gym.make(tyrewear_gym.LATEST_ENV_ID, steering_full_range_speed=None,
+    raw = gym.make(V1, steering_full_range_speed=None,
                    steering_follows_road=False, stall_grace=10.0, reward={"lane": 0.0})
     for a, b in zip(_drive(raw), _drive(gym.make(tyrewear_gym.ENV_ID)), strict=True):
         np.testing.assert_array_equal(a, b)
@@ -56,7 +61,7 @@ def test_the_raw_interface_is_one_keyword_away_and_bit_identical_to_v0():
 @pytest.mark.parametrize("speed", [0.0, 5.0, 20.0, 35.0])
 @pytest.mark.parametrize("action", [1.0, -0.4])
 def test_v1_steering_is_the_angle_times_the_gain_at_the_cars_speed(speed, action):
-    env = gym.make(tyrewear_gym.LATEST_ENV_ID, route="straight", initial_speed=speed,
+    env = gym.make(V1, route="straight", initial_speed=speed,
                    steering_follows_road=False)
     env.reset(seed=0)
     env.step(np.array([0.0, action], dtype=np.float32))
@@ -77,7 +82,7 @@ def test_a_full_v1_action_asks_about_the_same_lateral_acceleration_at_any_speed(
 
 def test_v1_steering_is_relative_to_the_bend_under_the_car():
     # A zero action asks atan(L kappa) of the road under the car (the oval bends from 190 m).
-    env = gym.make(tyrewear_gym.LATEST_ENV_ID, route="oval")
+    env = gym.make(V1, route="oval")
     env.reset(seed=0)
     batch, route = env.unwrapped.batch, env.unwrapped.config.route
     wheelbase, bends = VehicleParams().wheelbase, 0
@@ -94,7 +99,7 @@ def test_v1_steering_is_relative_to_the_bend_under_the_car():
 
 
 def test_slip_mode_steering_is_never_scaled():
-    env = gym.make(tyrewear_gym.LATEST_ENV_ID, action_mode="slip", route="straight",
+    env = gym.make(V1, action_mode="slip", route="straight",
                    initial_speed=20.0)
     env.reset(seed=0)
     env.step(np.array([0.0, 0.5], dtype=np.float32))
@@ -129,7 +134,7 @@ def test_a_driver_told_the_gain_drives_v1_as_it_drives_v0():
 
     trips = []
     for env_id, driver in ((tyrewear_gym.ENV_ID, CruiseController()),
-                           (tyrewear_gym.LATEST_ENV_ID,
+                           (V1,
                             CruiseController(steering=PathFollower(full_range_speed=6.0)))):
         env = gym.make(env_id, route="city", steering_follows_road=False)
         obs, _ = env.reset(seed=1)
@@ -146,14 +151,14 @@ def test_a_driver_told_the_gain_drives_v1_as_it_drives_v0():
 def test_a_reward_mapping_keeps_v1s_lane_shaping_and_an_instance_replaces_it():
     from tyrewear_gym.envs import RewardWeights
 
-    merged = gym.make(tyrewear_gym.LATEST_ENV_ID, reward={"wear": 0.1}).unwrapped.config
+    merged = gym.make(V1, reward={"wear": 0.1}).unwrapped.config
     assert merged.reward.wear == 0.1 and merged.reward.lane == 100.0
-    given = gym.make(tyrewear_gym.LATEST_ENV_ID, reward=RewardWeights(wear=0.1)).unwrapped
+    given = gym.make(V1, reward=RewardWeights(wear=0.1)).unwrapped
     assert given.config.reward.lane == 0.0
 
 
 def _lane_terms(steps: int, steer: float) -> tuple[float, dict, bool]:
-    env = gym.make(tyrewear_gym.LATEST_ENV_ID, route="straight")
+    env = gym.make(V1, route="straight")
     env.reset(seed=0)
     total, terminated = 0.0, False
     for _ in range(steps):
@@ -177,3 +182,42 @@ def test_a_terminated_episodes_lane_terms_sum_to_zero():
     total, info, terminated = _lane_terms(400, 0.3)
     assert terminated and not info["is_success"] and abs(info["lateral_offset"]) > 6.0
     assert total == pytest.approx(0.0, abs=1e-9)
+
+
+def test_the_newest_id_is_the_last_version_and_every_version_is_registered():
+    assert tyrewear_gym.LATEST_ENV_ID == V2 == list(VERSIONS)[-1]
+    for env_id in VERSIONS:
+        assert env_id in gym.registry and gym.registry[env_id].vector_entry_point
+
+
+def test_v2_is_v0_with_its_defaults():
+    v2 = gym.make(V2).unwrapped.config
+    assert v2.steering_keeps_lane is True and v2.stall_grace == 3.0 == v2.stall_time
+    assert v2.steering_full_range_speed is None and v2.steering_follows_road is False
+    assert (v2.reward.lane, v2.reward.braking, v2.reward.braking_floor) == (100.0, 20.0, 0.5)
+    assert v2 == make_config(**v2_kwargs({}))
+
+
+def test_v2s_raw_interface_is_one_keyword_away_and_bit_identical_to_v0():
+    raw = gym.make(V2, steering_keeps_lane=False, stall_grace=10.0, stall_time=0.0,
+                   reward={"lane": 0.0, "braking": 0.0})
+    for a, b in zip(_drive(raw), _drive(gym.make(tyrewear_gym.ENV_ID)), strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("action", [1.0, -0.5])
+def test_a_v2_steering_action_is_the_offset_the_car_settles_at(action):
+    env = gym.make(V2, route="straight", initial_speed=15.0)
+    env.reset(seed=0)
+    for _ in range(100):
+        *_, info = env.step(np.array([0.2, action], dtype=np.float32))
+    assert info["lateral_offset"] == pytest.approx(action * 3.0, abs=0.05)
+
+
+@pytest.mark.parametrize("setting", [dict(steering_full_range_speed=6.0),
+                                     dict(steering_follows_road=True),
+                                     dict(action_mode="slip")])
+def test_lane_keeping_refuses_the_settings_it_would_override(setting):
+    (name, value), = setting.items()
+    with pytest.raises(ValueError, match=rf"steering_keeps_lane=True with {name}="):
+        make_config(steering_keeps_lane=True, **setting)

@@ -23,7 +23,10 @@ does any shape other than ``(2,)``.
 
 In ``TyreWear-v1`` the torque mode's steering angle is further scaled by ``v0^2 / (v^2 + v0^2)``
 (``steering_full_range_speed`` ``v0`` = 6 m/s) and offset by ``atan(L kappa)`` of the road
-under the car (``steering_follows_road``; :mod:`tyrewear_gym.envs.steering`).
+under the car (``steering_follows_road``; :mod:`tyrewear_gym.envs.steering`). In
+``TyreWear-v2`` (``steering_keeps_lane``) the torque mode's action 1 is the lateral offset to
+keep, as a share of the road's half width (+1: the left edge), and the angle is what the
+Stanley lane-keeping law asks to reach it (``lane_keeping_angle``).
 
 The maximum drive torque is 2800 N m at the wheels, limited further to 90 kW; braking is 7000 N m
 shared 60/40 front/rear, with ABS on by default (``VehicleParams.abs_enabled``).
@@ -45,7 +48,11 @@ weights in :class:`~tyrewear_gym.envs.config.RewardWeights`:
 - verge * metre-seconds beyond the road's edge``, minus ``off_road`` once when the car goes
 beyond the verge, minus ``stall`` once when it stalls, plus ``success`` once when it finishes,
 plus the lane shaping ``lane * ((offset_before / w)^2 - (offset_after / w)^2)`` (``w`` the
-road's half width; 0 by default, 100 in ``TyreWear-v1``).
+road's half width; 0 by default, 100 in ``TyreWear-v1`` and ``-v2``), plus the braking shaping
+``braking * (outside_before - outside_after)``, ``outside`` the speed outside the band from
+``braking_floor`` times the braking envelope of the limits ahead up to the envelope
+(:mod:`tyrewear_gym.envs.shaping`; 0 by default, 20 with a floor of 0.5 in ``TyreWear-v2``).
+Both shapings take the potential of a terminal state as 0.
 ``python benchmarks/reward_balance.py`` drives the default cruise
 (``tyrewear_gym.drivers.CruiseController`` on the default route) and prints the terms per km:
 at the default weights (progress 0.4/m, time 1/s, wear 0.03/mm^3, speeding 2/m) it earns a
@@ -102,7 +109,8 @@ run), ``energy_J``, ``air_temperature``, ``reward_terms`` and ``is_success``.
 | initial_speed | 0.0 | m/s |
 | randomisation | payload 0-300 kg | payload, initial tyre temperature, road friction, initial speed ranges |
 | verge_width | 3.0 | m beyond the road's edge before the episode ends |
-| stall_speed, stall_grace | 1.0, 10.0 | m/s and s of the stall rule (0 m/s: off) |
+| stall_speed, stall_grace, stall_time | 1.0, 10.0, 0.0 | m/s and s of the stall rule (0 m/s: off); a stall is ``stall_time`` s below ``stall_speed`` without a break |
+| steering_full_range_speed, steering_follows_road, steering_keeps_lane | None, False, False | the steering action's meaning (v1: 6.0, True, False; v2: None, False, True) |
 | laps | 1 | laps of a closed route |
 | render_mode | None | "rgb_array" or "human" |
 
@@ -129,6 +137,11 @@ road from the env's generator, one integer draw before the randomisation's;
   bend under the car (``steering_follows_road=True``); the stall rule applies from 3 s; the
   reward's ``lane`` term (100) shapes it for keeping to the centreline (docs/MODEL.md section
   13.4). This class's own defaults stay v0's.
+* v2 (``TyreWear-v2``, the newest): the same dynamics, spaces and weights. The env keeps the
+  lane: the steering action is the offset to keep (``steering_keeps_lane=True``). The
+  ``braking`` shaping (20, floor 0.5) prices heading too fast into a lower limit, and
+  crawling; a stall is 3 s below 1 m/s (``stall_time=3``), from 3 s on; the lane shaping as
+  v1's (docs/MODEL.md section 13.5).
 """
 
 from __future__ import annotations

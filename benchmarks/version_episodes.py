@@ -1,8 +1,14 @@
-"""The 5 default episodes of ``TyreWear-v1`` that docs/MODEL.md section 13.4 drives each
-client's policy on, driven by CruiseController or by an rl-baselines3-zoo model.
+"""The 5 default episodes of a registered ID (default the newest, ``TyreWear-v2``) that
+docs/MODEL.md sections 13.4 and 13.5 drive each client's policy on, driven by CruiseController
+or by an rl-baselines3-zoo model.
 
-    python benchmarks/v1_episodes.py                      # CruiseController, told the gain
-    python benchmarks/v1_episodes.py --zoo logs/ppo/TyreWear-v1_1
+    python benchmarks/version_episodes.py                   # CruiseController
+    python benchmarks/version_episodes.py --env-id TyreWear-v1
+    python benchmarks/version_episodes.py --zoo logs/ppo/TyreWear-v2_1
+
+CruiseController steers as each version asks: its own law in v0, through the gain in v1
+(``PathFollower(full_range_speed=6)``), and in v2 the centreline to the env's lane keeping
+(``LaneTarget()``).
 
 Seeds 10000-10004 from rest on the default route, as the CleanRL client's own evaluation
 (``benchmarks/clients/cleanrl_ppo_continuous_action.py``) drives them. A zoo model acts on its
@@ -21,9 +27,9 @@ import gymnasium as gym
 import numpy as np
 
 import tyrewear_gym
-from tyrewear_gym.drivers import CruiseController, PathFollower
+from tyrewear_gym.drivers import CruiseController, LaneTarget, PathFollower, Steering
 from tyrewear_gym.envs import make_config
-from tyrewear_gym.envs.versions import v1_kwargs
+from tyrewear_gym.envs.versions import VERSIONS, version_kwargs
 from tyrewear_gym.physics.constants import M_PER_KM
 
 #: The episodes' seeds.
@@ -32,19 +38,26 @@ SEEDS = tuple(range(10_000, 10_005))
 Policy = Callable[[np.ndarray], np.ndarray]
 
 
-def cruise_policy() -> Policy:
-    """CruiseController steering through v1's gain."""
-    gain_speed = make_config(**v1_kwargs({})).steering_full_range_speed
-    driver = CruiseController(steering=PathFollower(full_range_speed=gain_speed))
+def version_steering(env_id: str) -> Steering:
+    """The steering a hand-written driver needs in ``env_id``'s default env."""
+    config = make_config(**version_kwargs(env_id, {}))
+    if config.steering_keeps_lane:
+        return LaneTarget()
+    return PathFollower(full_range_speed=config.steering_full_range_speed)
+
+
+def cruise_policy(env_id: str) -> Policy:
+    """CruiseController steering as ``env_id`` asks (:func:`version_steering`)."""
+    driver = CruiseController(steering=version_steering(env_id))
     return lambda obs: driver.predict(obs)[0]
 
 
-def zoo_policy(run: Path) -> Policy:
-    """The zoo's model in ``run`` on its mean action, with its observation statistics."""
+def zoo_policy(run: Path, env_id: str) -> Policy:
+    """The zoo's model of ``env_id`` in ``run`` on its mean action, with its observation
+    statistics."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    env_id = tyrewear_gym.LATEST_ENV_ID
     model = PPO.load(run / f"{env_id}.zip", device="cpu")
     stats = run / env_id / "vecnormalize.pkl"
     norm = None
@@ -61,10 +74,12 @@ def zoo_policy(run: Path) -> Policy:
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--env-id", choices=list(VERSIONS), default=tyrewear_gym.LATEST_ENV_ID,
+                        help="the registered ID (default %(default)s)")
     parser.add_argument("--zoo", type=Path, help="an rl_zoo3 run folder (logs/ppo/<env>_<k>)")
     args = parser.parse_args(argv)
-    policy = zoo_policy(args.zoo) if args.zoo else cruise_policy()
-    env = gym.make(tyrewear_gym.LATEST_ENV_ID)
+    policy = zoo_policy(args.zoo, args.env_id) if args.zoo else cruise_policy(args.env_id)
+    env = gym.make(args.env_id)
     print(f"{'seed':>6} {'finished':>9} {'distance m':>11} {'time s':>7} {'return':>8} "
           f"{'wear mm3/km':>12}")
     finished = 0
