@@ -235,7 +235,7 @@ def test_an_angle_steering_controller_is_refused_in_a_models_lane_keeping_env():
 
     lane = TrainedAgent(None, env_kwargs={"steering_keeps_lane": True}, path="k/model.zip")
     with pytest.raises(EnvSettingsConflict, match="agent 'cruise' steers by road-wheel angle, "
-                       "but the evaluation's env has steering_keeps_lane=True \(from model "
+                       r"but the evaluation's env has steering_keeps_lane=True \(from model "
                        "k/model.zip"):
         evaluation_env_kwargs({"k": lane, "cruise": CruiseController()}, {}, "straight")
     kept = CruiseController(steering=LaneTarget())

@@ -36,9 +36,10 @@ def _road_key(family, seed: int) -> int:
     ("TyreWear-v0", dict(route=SHORT, time_limit=4.0,
                          randomisation={"payload": (0.0, 300.0), "road_friction": (0.7, 1.0)})),
     ("TyreWear-v1", dict(route="random", time_limit=3.0)),
+    ("TyreWear-v2", dict(route="random", time_limit=3.0)),
     ("TyreWear-v0", dict(route=["straight", "oval", "city"], time_limit=3.0,
                          action_mode="slip")),
-], ids=["family", "random-v1", "list"])
+], ids=["family", "random-v1", "random-v2", "list"])
 def test_vector_env_on_a_family_equals_single_envs_including_autoreset(env_id, kwargs):
     venv = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point", **kwargs)
     singles = [gym.make(env_id, **kwargs).unwrapped for _ in range(N)]
