@@ -62,7 +62,8 @@ weights price a second of trip time at 33 mm^3 of tread.
 
 Two rules keep ordinary RL from learning to park (``docs/MODEL.md`` section 13 has the
 experiments that chose them). Standing still never pays: a car slower than ``stall_speed``
-(1 m/s) after ``stall_grace`` (10 s) has stalled, and the episode ends with the ``stall``
+(1 m/s) after ``stall_grace`` (10 s), for ``stall_time`` (0 s; v2: 3 s) without a break, has
+stalled, and the episode ends with the ``stall``
 penalty (400, like leaving the road), where a discounted -1/s would have been worth -10. And
 the road's edge teaches: beyond it the car drives on over a verge of ``verge_width`` (3 m),
 paying ``verge`` (2) per second and metre of depth, so the penalty's slope points back to the
