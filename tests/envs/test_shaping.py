@@ -16,7 +16,7 @@ from tyrewear_gym.envs.shaping import (
     BRAKING_LOOK_AHEAD,
     BRAKING_STATION_SPACING,
     braking_envelope,
-    overspeed,
+    speed_outside_band,
 )
 from tyrewear_gym.road import get_route
 
@@ -40,8 +40,8 @@ def test_the_envelope_is_the_limit_on_a_road_of_one_limit():
     limit = float(straight.speed_limit_at(0.0))
     assert np.all(straight.speed_limit_at(np.linspace(0, straight.length, 50)) == limit)
     assert braking_envelope(straight.arrays, 100.0, 2.0) == pytest.approx(limit)
-    assert overspeed(straight.arrays, 100.0, limit + 3.0, 2.0, 0.0) == pytest.approx(3.0)
-    assert overspeed(straight.arrays, 100.0, limit - 3.0, 2.0, 0.0) == 0.0
+    assert speed_outside_band(straight.arrays, 100.0, limit + 3.0, 2.0, 0.0) == pytest.approx(3.0)
+    assert speed_outside_band(straight.arrays, 100.0, limit - 3.0, 2.0, 0.0) == 0.0
 
 
 def test_the_envelope_falls_towards_a_lower_limit_ahead():
@@ -74,11 +74,11 @@ def test_the_braking_term_is_the_change_in_its_potential():
     # Full throttle from 20 m/s runs over the envelope; the terms so far sum to Phi there.
     env, total, info, terminated = _braking_run(60, 1.0)
     batch = env.unwrapped._batch
-    assert not terminated and batch.cars.overspeed[0] > 1.0
-    expected = overspeed(batch.route(0).arrays, float(batch.cars.s_local[0]),
+    assert not terminated and batch.cars.outside_band[0] > 1.0
+    expected = speed_outside_band(batch.route(0).arrays, float(batch.cars.s_local[0]),
                          float(info["speed"]), 2.0, 0.0)
-    assert batch.cars.overspeed[0] == pytest.approx(expected, rel=1e-6)
-    assert total == pytest.approx(-20.0 * batch.cars.overspeed[0], rel=1e-9)
+    assert batch.cars.outside_band[0] == pytest.approx(expected, rel=1e-6)
+    assert total == pytest.approx(-20.0 * batch.cars.outside_band[0], rel=1e-9)
 
 
 def test_a_terminated_episodes_braking_terms_sum_to_zero():
@@ -89,4 +89,4 @@ def test_a_terminated_episodes_braking_terms_sum_to_zero():
 
 def test_with_the_braking_shaping_off_the_term_and_its_state_stay_zero():
     env, total, info, terminated = _braking_run(100, 1.0, braking=0.0)
-    assert total == 0.0 and env.unwrapped._batch.cars.overspeed[0] == 0.0
+    assert total == 0.0 and env.unwrapped._batch.cars.outside_band[0] == 0.0

@@ -107,16 +107,18 @@ class RewardWeights:
         it sums to ``Phi`` where the car is). At 100, ``Phi`` is -100 at the road's edge
         (docs/MODEL.md section 13.4).
     braking: the braking shaping's scale, per m/s (0: off). Each step earns
-        ``Phi(after) - Phi(before)`` of ``Phi = -braking * overspeed``, the forward speed above
-        the braking envelope of the speed limits of the next 300 m
-        (:func:`~tyrewear_gym.envs.shaping.braking_envelope`), with ``Phi = 0`` in a terminal
-        state as for ``lane``: heading into a bend too fast costs as soon as the bend's limit
-        is within reach of the envelope, before the ``speeding`` term can, and braking down to
-        the envelope pays it back (docs/MODEL.md section 13.5).
+        ``Phi(after) - Phi(before)`` of ``Phi = -braking *`` the forward speed outside the band
+        from ``braking_floor`` times the braking envelope of the speed limits of the next 300 m
+        up to the envelope (:func:`~tyrewear_gym.envs.shaping.speed_outside_band`), with
+        ``Phi = 0`` in a terminal state as for ``lane``: heading into a bend too fast costs as
+        soon as the bend's limit is within reach of the envelope, before the ``speeding`` term
+        can, and braking down to the envelope pays it back (docs/MODEL.md section 13.5).
     braking_deceleration: the envelope's deceleration, m/s^2. 2.0: gentler than the 3.4 m/s^2
         that AASHTO's stopping-sight distances take as comfortable for most drivers (*A Policy
         on Geometric Design of Highways and Streets*, 7th ed., 2018, section 3.2.2), so the
         envelope asks for no braking a driver would find hard.
+    braking_floor: the band's floor, a share of the envelope (0: none; ``TyreWear-v2``: 0.5,
+        so that braking to a crawl before a bend costs at once, docs/MODEL.md section 13.5).
     """
 
     progress: float = field(0.4, check=number, ge=0.0)

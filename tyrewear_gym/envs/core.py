@@ -27,7 +27,7 @@ from ..vehicle.dynamics import N_SCRATCH, advance_car, load_transfer_gain
 from ..vehicle.params import N_WHEELS
 from . import observation as ob
 from .config import ActionMode, EnvConfig, RewardWeights, RulesConsts
-from .shaping import lane_drift, overspeed
+from .shaping import lane_drift, speed_outside_band
 from .steering import lane_keeping_angle_kernel, road_angle_kernel, steering_gain_kernel
 from .threads import batch_threads, run_parts
 
@@ -81,9 +81,9 @@ class Cars(NamedTuple):
     car, rise over run. odometer: m driven since the start (the speed integrated, at least
     :data:`WEAR_RATE_MIN_SPEED`), for wear per km. reward: last step's. u0, u1: last step's
     physical controls. curvature: the road's under the car, 1/m (the steering's feed-forward,
-    :attr:`~tyrewear_gym.envs.config.EnvConfig.steering_follows_road`). overspeed: m/s above
-    the braking envelope of the limits ahead, the braking shaping's state
-    (:func:`~tyrewear_gym.envs.shaping.overspeed`; 0 while that shaping is off). still: s
+    :attr:`~tyrewear_gym.envs.config.EnvConfig.steering_follows_road`). outside_band: m/s
+    outside the braking shaping's speed band, its state
+    (:func:`~tyrewear_gym.envs.shaping.speed_outside_band`; 0 while that shaping is off). still: s
     the car has been slower than the stall speed without a break
     (:attr:`~tyrewear_gym.envs.config.EnvConfig.stall_time`).
     """
@@ -103,7 +103,7 @@ class Cars(NamedTuple):
     u0: np.ndarray
     u1: np.ndarray
     curvature: np.ndarray
-    overspeed: np.ndarray
+    outside_band: np.ndarray
     still: np.ndarray
 
 
@@ -160,7 +160,7 @@ _N_ROUTE_ROWS = len(SAMPLED_FIELDS)
 
 
 (C_TIME, C_PROGRESS, C_S_LOCAL, C_OFFSET, C_HEADING_ERROR, C_MASS, C_T_AIR, C_ROAD_FACTOR,
- C_SURFACE, C_GRADE, C_ODOMETER, C_REWARD, C_U0, C_U1, C_CURVATURE, C_OVERSPEED,
+ C_SURFACE, C_GRADE, C_ODOMETER, C_REWARD, C_U0, C_U1, C_CURVATURE, C_OUTSIDE_BAND,
  C_STILL) = range(len(Cars._fields))
 # Rows of the (3, n) flags buffer and of the (2, n, 4) per-tyre buffer: the wear rate over the
 # last step and the wear before it (from which, and the state, the tyre life is projected when
@@ -293,13 +293,14 @@ def observe_kernel(scalars, wheels, outputs, cars, tyre_rows, route_bank, route_
 
 
 @kernel
-def overspeed_kernel(scalars, cars, route_bank, route_slots, index, deceleration, floor):
-    """The overspeed row of the cars in ``index`` (:func:`~tyrewear_gym.envs.shaping.overspeed`
-    at braking ``deceleration``, m/s^2), each on its route slot's road."""
+def outside_band_kernel(scalars, cars, route_bank, route_slots, index, deceleration, floor):
+    """The outside_band row of the cars in ``index``
+    (:func:`~tyrewear_gym.envs.shaping.speed_outside_band` at braking ``deceleration``, m/s^2,
+    and ``floor``), each on its route slot's road."""
     for k in range(index.shape[0]):
         i = index[k]
         ra = slot_route(route_bank, route_slots, car_slot(i, route_slots))
-        cars[C_OVERSPEED, i] = overspeed(ra, cars[C_S_LOCAL, i], scalars[vs.S_VX, i],
+        cars[C_OUTSIDE_BAND, i] = speed_outside_band(ra, cars[C_S_LOCAL, i], scalars[vs.S_VX, i],
                                          deceleration, floor)
 
 
@@ -353,15 +354,15 @@ def _place_car(i, scalars, wheels, outputs, cars, flags, tyre_rows, hint, obs, t
     # The potential of a terminal state is 0 (Ng et al. 1999): an episode's shaping then sums
     # to 0 however it ends, so stopping is never a way out of a shaping's cost that leaving
     # the road is not.
-    overspeed_before = cars[C_OVERSPEED, i]
-    cars[C_OVERSPEED, i] = 0.0
+    outside_before = cars[C_OUTSIDE_BAND, i]
+    cars[C_OUTSIDE_BAND, i] = 0.0
     if rw.braking > 0.0 and not end.terminated:
-        cars[C_OVERSPEED, i] = overspeed(ra, place.s, scalars[vs.S_VX, i],
-                                         rw.braking_deceleration, rw.braking_floor)
+        cars[C_OUTSIDE_BAND, i] = speed_outside_band(ra, place.s, vx, rw.braking_deceleration,
+                                                     rw.braking_floor)
     _write_reward(i, terms, cars, place.ds, tyres, scalars[vs.S_VX, i] - road.speed_limit,
                   lane_drift(offset_before, 0.0 if end.terminated else place.offset,
                              ra.half_width),
-                  cars[C_OVERSPEED, i] - overspeed_before, end, rw, control_period)
+                  cars[C_OUTSIDE_BAND, i] - outside_before, end, rw, control_period)
     flags[_F_SUCCESS, i], flags[_F_TERMINATED, i] = end.success, end.terminated
     flags[_F_TRUNCATED, i] = end.truncated
     _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, time_limit,
@@ -481,11 +482,11 @@ def _episode_end(vx, progress, time, still, offset, half_width, finish, time_lim
 
 
 @kernel_inline
-def _write_reward(i, terms, cars, ds, tyres, speed_over_limit, drift, overspeed_rise, end, rw,
+def _write_reward(i, terms, cars, ds, tyres, speed_over_limit, drift, outside_rise, end, rw,
                   control_period):
     """Car ``i``'s reward terms (:data:`REWARD_TERMS`, docs/MODEL.md section 11) and their sum
     for the step: progress ``ds`` (m), the tyres' toll, the speed over the limit (m/s), the
-    lane ``drift`` (:func:`~tyrewear_gym.envs.shaping.lane_drift`), the rise of the overspeed
+    lane ``drift`` (:func:`~tyrewear_gym.envs.shaping.lane_drift`), the rise of the speed outside
     above the braking envelope (m/s) and how the episode ends."""
     terms[i, _T_PROGRESS] = rw.progress * ds
     terms[i, _T_TIME] = -rw.time * control_period
@@ -497,7 +498,7 @@ def _write_reward(i, terms, cars, ds, tyres, speed_over_limit, drift, overspeed_
     terms[i, _T_STALL] = -rw.stall if end.stalled else 0.0
     terms[i, _T_SUCCESS] = rw.success if end.success else 0.0
     terms[i, _T_LANE] = -rw.lane * drift
-    terms[i, _T_BRAKING] = -rw.braking * overspeed_rise
+    terms[i, _T_BRAKING] = -rw.braking * outside_rise
     total = 0.0
     for j in range(terms.shape[1]):
         total += terms[i, j]
@@ -868,7 +869,7 @@ class CarBatch:
         cars.t_air[idx] = t_air
         cars.road_factor[idx] = friction
         for name in ("time", "progress", "s_local", "offset", "heading_error", "odometer",
-                     "reward", "u0", "u1", "overspeed", "still"):
+                     "reward", "u0", "u1", "outside_band", "still"):
             getattr(cars, name)[idx] = 0.0
         self.hint[idx] = 0  # the start of the route: a local search finds the car
         self._tyre_rows[:, idx] = 0.0
@@ -880,7 +881,7 @@ class CarBatch:
         cars.grade[idx] = start.grade
         cars.curvature[idx] = start.curvature
         if cfg.reward.braking > 0.0:
-            overspeed_kernel(scalars, self._cars, routes.bank, routes.slots, idx,
+            outside_band_kernel(scalars, self._cars, routes.bank, routes.slots, idx,
                              cfg.reward.braking_deceleration, cfg.reward.braking_floor)
         observe_kernel(scalars, wheels, self.outputs.buffer, self._cars, self._tyre_rows,
                        routes.bank, routes.slots, idx, self.obs)

@@ -6,12 +6,14 @@ over a terminated episode the term sums to 0, so it changes neither which trip i
 what leaving the road or stalling costs. What it changes is *when* a learner is told.
 
 - **Lane** (``RewardWeights.lane``): ``Phi = -lane (offset / half_width)^2``.
-- **Braking** (``RewardWeights.braking``): ``Phi = -braking * max(v - v_brake, 0)``, with
-  ``v_brake`` the braking envelope of the speed limits ahead (:func:`braking_envelope`): the
-  fastest a car may be going here and still come down to every limit within the look-ahead at
-  ``RewardWeights.braking_deceleration``. The speeding term prices a car once it is over a
-  limit; this one prices, from the moment it shows, the overspeed a car is heading into, and
-  pays it back as the car brakes down to the envelope.
+- **Braking** (``RewardWeights.braking``): ``Phi = -braking * (max(v - v_brake, 0) +
+  max(f v_brake - v, 0))`` (:func:`speed_outside_band`), with ``v_brake`` the braking envelope
+  of the speed limits ahead (:func:`braking_envelope`): the fastest a car may be going here and
+  still come down to every limit within the look-ahead at
+  ``RewardWeights.braking_deceleration``, and ``f = RewardWeights.braking_floor``. The speeding
+  term prices a car once it is over a limit; this one prices, from the moment it shows, the
+  overspeed a car is heading into, and pays it back as the car brakes down to the envelope.
+  The floor prices crawling far below what the road allows.
 """
 
 from __future__ import annotations
@@ -53,7 +55,7 @@ def braking_envelope(ra, s, deceleration):
 
 
 @kernel
-def overspeed(ra, s, vx, deceleration, floor_share):
+def speed_outside_band(ra, s, vx, deceleration, floor_share):
     """How far forward speed ``vx`` (m/s) at ``s`` (m) lies outside the band from
     ``floor_share`` times the braking envelope (:func:`braking_envelope`) up to the envelope,
     m/s; 0 within it."""
@@ -62,4 +64,4 @@ def overspeed(ra, s, vx, deceleration, floor_share):
 
 
 __all__ = ["BRAKING_LOOK_AHEAD", "BRAKING_STATION_SPACING", "braking_envelope", "lane_drift",
-           "overspeed"]
+           "speed_outside_band"]
