@@ -12,7 +12,10 @@ import argparse
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NamedTuple
 
+import tyrewear_gym
+from tyrewear_gym.envs.versions import VERSIONS
 from tyrewear_gym.road import list_routes
 
 from .config import ALGORITHMS, ConfigError, TrainConfig, check_run, merged, parse_key_values
@@ -21,11 +24,30 @@ from .teacher import TEACHERS
 from .yaml_io import read_yaml
 
 #: train.py's flags that --resume may repeat only with the run's own value: (flag, field).
-_RUN_FLAGS = (("--algo", "algo"), ("--route", "route"), ("--n-envs", "n_envs"),
+_RUN_FLAGS = (("--algo", "algo"), ("--route", "route"), ("--env-id", "env_id"),
+              ("--n-envs", "n_envs"),
               ("--seed", "seed"), ("--out", "out"), ("--vec-env", "vec_env"),
               ("--hyperparams-file", "hyperparams_file"),
               ("--checkpoint-freq", "checkpoint_freq"), ("--eval-freq", "eval_freq"),
               ("--eval-episodes", "eval_episodes"), ("--teacher", "teacher"))
+
+
+class FromScratchDefaults(NamedTuple):
+    """What train.py's ``--no-residual`` runs default to where the flags and ``--config`` leave
+    them: ``route`` and ``env_id``, and the env steps between checkpoints and between
+    evaluations (``checkpoint_freq``, ``eval_freq``): such a run steps 64 cars at some 18k
+    env-steps/s, where evaluating 4 episodes of one car takes seconds, so it evaluates every
+    500k steps, not every 50k."""
+
+    route: str
+    env_id: str
+    checkpoint_freq: int
+    eval_freq: int
+
+
+#: The defaults of runs that drive alone.
+FROM_SCRATCH = FromScratchDefaults(route=RANDOM_ROUTE, env_id=tyrewear_gym.LATEST_ENV_ID,
+                                   checkpoint_freq=500_000, eval_freq=500_000)
 
 
 def _fail(parser: argparse.ArgumentParser, message: object) -> None:
@@ -69,13 +91,18 @@ def resume_conflicts(args: argparse.Namespace) -> list[str]:
 def _train_parser() -> argparse.ArgumentParser:
     d = TrainConfig()
     p = argparse.ArgumentParser(
-        prog="train.py", description="Train a stable-baselines3 agent on TyreWear-v0.",
+        prog="train.py", description="Train a stable-baselines3 agent on a TyreWear env.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--algo", choices=sorted(ALGORITHMS), default=None,
                    help=f"algorithm (default {d.algo})")
     p.add_argument("--route", choices=[*list_routes(), RANDOM_ROUTE], default=None,
-                   help=f"training route (default {d.route}; {RANDOM_ROUTE}: every episode a "
-                   "road of its own, every car its own)")
+                   help=f"training route (default {d.route}, with --no-residual "
+                   f"{FROM_SCRATCH.route}; {RANDOM_ROUTE}: every episode a road of its own, "
+                   "every car its own)")
+    p.add_argument("--env-id", choices=list(VERSIONS), default=None,
+                   help=f"the env's registered interface (default {d.env_id}, with "
+                   f"--no-residual {FROM_SCRATCH.env_id}: the newest, which a policy that "
+                   "drives alone learns as it comes)")
     p.add_argument("--timesteps", type=int, default=None,
                    help="env steps, all cars together (default: the hyperparameter file's)")
     p.add_argument("--n-envs", type=int, default=None, help="parallel cars (default: the "
@@ -87,21 +114,25 @@ def _train_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", type=Path, default=None,
                    help="YAML file of TrainConfig fields; flags given here override it")
     p.add_argument("--env-kwargs", nargs="+", default=[], metavar="KEY=VALUE",
-                   help="TyreWear-v0 arguments, values as YAML, e.g. 'reward={wear: 0.01}' "
+                   help="the env's arguments, values as YAML, e.g. 'reward={wear: 0.01}' "
                    "or reward.time=2 or initial_speed=10")
     p.add_argument("--hyperparams", nargs="+", default=[], metavar="KEY=VALUE",
                    help="override hyperparameters, e.g. learning_rate=1e-4 n_steps=512")
     p.add_argument("--hyperparams-file", default=None, help="zoo-layout YAML "
                    "(default agents/hyperparams/<algo>.yml)")
     p.add_argument("--checkpoint-freq", type=int, default=None,
-                   help=f"env steps between checkpoints (default {d.checkpoint_freq})")
+                   help=f"env steps between checkpoints (default {d.checkpoint_freq}, with "
+                   f"--no-residual {FROM_SCRATCH.checkpoint_freq})")
     p.add_argument("--eval-freq", type=int, default=None,
-                   help=f"env steps between evaluations (default {d.eval_freq})")
+                   help=f"env steps between evaluations (default {d.eval_freq}, with "
+                   f"--no-residual {FROM_SCRATCH.eval_freq})")
     p.add_argument("--eval-episodes", type=int, default=None,
                    help=f"episodes per evaluation (default {d.eval_episodes})")
     p.add_argument("--no-residual", action="store_true",
                    help="train a policy that drives alone, with no controller inside it "
-                   "(hyperparameters: agents/hyperparams/<algo>_plain.yml)")
+                   "(hyperparameters: agents/hyperparams/<algo>_plain.yml; without --teacher it "
+                   f"trains on --route {FROM_SCRATCH.route} and --env-id "
+                   f"{FROM_SCRATCH.env_id} unless they are given)")
     p.add_argument("--teacher", choices=TEACHERS, default=None,
                    help="with --no-residual: clone the policy from this driver before RL "
                    "(optimum: ProfileController on the route's wear-optimal profile at the "
@@ -126,7 +157,8 @@ def build_train_config(args: argparse.Namespace) -> TrainConfig:
                               f"fields, not {type(loaded).__name__}")
         data.update(loaded)
     flags = {"algo": args.algo, "route": args.route, "timesteps": args.timesteps,
-             "n_envs": args.n_envs, "seed": args.seed, "out": args.out, "vec_env": args.vec_env,
+             "env_id": args.env_id, "n_envs": args.n_envs, "seed": args.seed, "out": args.out,
+             "vec_env": args.vec_env,
              "hyperparams_file": args.hyperparams_file, "checkpoint_freq": args.checkpoint_freq,
              "eval_freq": args.eval_freq, "eval_episodes": args.eval_episodes,
              "teacher": args.teacher}
@@ -144,6 +176,12 @@ def build_train_config(args: argparse.Namespace) -> TrainConfig:
         data["progress_bar"] = False
     if args.no_residual:
         data["residual"] = False
+    if data.get("residual") is False and data.get("teacher") is None:
+        # A policy that drives alone trains where it generalises best: a road per car and
+        # episode, on the newest interface (README, "Versions"). A teacher's demonstrations
+        # are driven on one road by an angle-steering driver: its runs keep the defaults.
+        for name, value in FROM_SCRATCH._asdict().items():
+            data.setdefault(name, value)
     if "out" not in data:
         data["out"] = f"runs/{data.get('algo', 'ppo')}_{data.get('route', 'country')}"
     cfg = TrainConfig.from_dict(data, source=str(args.config or "flags"))
@@ -258,10 +296,12 @@ def _optimum_at(parser: argparse.ArgumentParser, args: argparse.Namespace,
 
 def evaluate_main(argv: Sequence[str] | None = None) -> int:
     """``evaluate.py``: returns the exit status (2 on a bad flag or model file)."""
+    from tyrewear_gym.drivers import steering_for
     from tyrewear_gym.envs import make_config
     from tyrewear_gym.studies.report import out_dir_problem
 
     from .evaluation import (
+        BUILTIN_AGENTS,
         RANDOM_ROUTE,
         ModelLoadError,
         agent_label,
@@ -291,16 +331,25 @@ def evaluate_main(argv: Sequence[str] | None = None) -> int:
         if "route" in env_kwargs:
             raise ConfigError("--env-kwargs: set the route with --route, not route=")
         # The env's own checks, before any episode (a random route: the first episode's).
-        make_config(route="straight" if args.route == RANDOM_ROUTE else args.route,
-                    **env_kwargs)
-        agents = {}
+        plan_route = "straight" if args.route == RANDOM_ROUTE else args.route
+        make_config(route=plan_route, **env_kwargs)
+        labels = []
         for name in args.agents:
             label = agent_label(name)
-            while label in agents:
+            while label in labels:
                 label += "'"
-            agents[label] = make_agent(name, seed=args.seed, settings=settings)
-        # The env is the trained models' own: a conflicting --env-kwargs, or models trained
-        # under different settings side by side, fail here, before any episode.
+            labels.append(label)
+        # The models first: the env is theirs (a conflicting --env-kwargs, or models trained
+        # under different settings side by side, fail here, before any episode), and the
+        # built-in drivers steer as it asks.
+        models = {label: make_agent(name) for label, name in zip(labels, args.agents)
+                  if name not in BUILTIN_AGENTS}
+        config = make_config(route=plan_route,
+                             **evaluation_env_kwargs(models, env_kwargs, args.route))
+        agents = {label: models[label] if label in models else
+                  make_agent(name, seed=args.seed, settings=settings,
+                             steering=steering_for(config))
+                  for label, name in zip(labels, args.agents)}
         given, env_kwargs = env_kwargs, evaluation_env_kwargs(agents, env_kwargs, args.route)
         if args.profile is not None:
             if args.route == RANDOM_ROUTE:
@@ -320,7 +369,7 @@ def evaluate_main(argv: Sequence[str] | None = None) -> int:
                               optimum_at=optimum_at)
     rows, files = write_outputs(results, args.out, figures=not args.no_figures, fronts=fronts,
                                 env_kwargs=env_kwargs)
-    print_table(rows, title=f"TyreWear-v0, {args.route}, {args.episodes} episodes from seed "
+    print_table(rows, title=f"TyreWear, {args.route}, {args.episodes} episodes from seed "
                 f"{args.seed}")
     print(markdown_table(rows))
     print("\n" + env_settings_markdown(env_kwargs))

@@ -27,6 +27,7 @@ from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckA
 import tyrewear_gym
 from tyrewear_gym.checks import integer, number, optional
 from tyrewear_gym.envs import make_config
+from tyrewear_gym.envs.versions import VERSIONS, version_kwargs
 from tyrewear_gym.road import list_routes
 
 from .errors import ConfigError
@@ -182,7 +183,7 @@ class NormalizeConfig:
 
 @dataclasses.dataclass(frozen=True)
 class Hyperparams:
-    """One algorithm's hyperparameters for ``TyreWear-v0`` (an rl-baselines3-zoo entry).
+    """One algorithm's hyperparameters for one env ID (an rl-baselines3-zoo entry).
 
     n_envs: parallel cars. n_timesteps: default training budget, env steps (all cars).
     policy: SB3 policy name ("MlpPolicy"). normalize: :class:`NormalizeConfig` or None.
@@ -194,7 +195,7 @@ class Hyperparams:
     noise_type, noise_std: action noise of off-policy algorithms ("normal" or
         "ornstein-uhlenbeck", std in action units), None for none.
     callbacks: names from :data:`KNOWN_CALLBACKS` (the zoo's ``callback`` key).
-    env_kwargs: ``TyreWear-v0`` keyword arguments of the training and evaluation envs, as the
+    env_kwargs: keyword arguments of the training and evaluation envs, as the
         zoo applies them (a run's ``--env-kwargs`` override them key by key).
     algo_kwargs: the remaining keys, passed to the algorithm's constructor.
     """
@@ -421,8 +422,11 @@ class TrainConfig:
     algo: "ppo", "sac", "td3" or "a2c". route: built-in route of the training env ("country").
     timesteps: budget in env steps, all cars together (None: the hyperparameters').
     n_envs: parallel cars (None: the hyperparameters'). seed: of the envs and the networks.
-    out: run directory. vec_env: "batched", "dummy" or "subproc". env_kwargs: further
-    ``TyreWear-v0`` keyword arguments (reward weights, initial_speed, ...).
+    out: run directory. vec_env: "batched", "dummy" or "subproc". env_id: the registered
+    interface the run trains on (a key of :data:`~tyrewear_gym.envs.versions.VERSIONS`; its
+    settings lie under the hyperparameter file's and the run's ``env_kwargs``, and its entry
+    of the hyperparameter file is the one read). env_kwargs: further keyword arguments of that
+    env (reward weights, initial_speed, ...).
     checkpoint_freq: env steps between checkpoints (a killed run loses at most this many).
     eval_freq: env steps between evaluations. eval_episodes: episodes per evaluation.
     eval_route: route of the evaluation env (None: ``route``). hyperparams_file: YAML file
@@ -443,6 +447,7 @@ class TrainConfig:
     seed: int = 0
     out: str = "runs/ppo_country"
     vec_env: str = "batched"
+    env_id: str = tyrewear_gym.ENV_ID
     env_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
     checkpoint_freq: int = 50_000
     eval_freq: int = 50_000
@@ -472,6 +477,8 @@ class TrainConfig:
             if not isinstance(getattr(self, name), Mapping):
                 raise ConfigError(f"{name}={getattr(self, name)!r}: expected a mapping of "
                                   "names to values")
+        if self.env_id not in VERSIONS:
+            raise ConfigError(f"env_id={self.env_id!r}: expected one of {list(VERSIONS)}")
         if self.vec_env not in VEC_ENV_KINDS:
             raise ConfigError(f"vec_env={self.vec_env!r}: expected one of {list(VEC_ENV_KINDS)}")
         try:
@@ -500,7 +507,8 @@ class TrainConfig:
         if "route" in self.env_kwargs:
             raise ConfigError("env_kwargs: set the route with --route, not route=")
         try:  # the environment's own validation, now rather than after the networks are built
-            make_config(route=concrete_route(self.route), **self.env_kwargs)
+            make_config(route=concrete_route(self.route),
+                        **version_kwargs(self.env_id, self.env_kwargs))
         except (TypeError, ValueError) as exc:
             raise ConfigError(f"env_kwargs: {exc}") from None
 
@@ -514,7 +522,7 @@ class TrainConfig:
                                for p in HYPERPARAMS_DIR.glob(f"*{PLAIN_SUFFIX}.yml"))
                 raise ConfigError(f"--no-residual with algo={self.algo!r}: no {path.name}; "
                                   f"plain hyperparameters exist for {', '.join(plain)}")
-        base = load_hyperparams(self.algo, path)
+        base = load_hyperparams(self.algo, path, env_id=self.env_id)
         if not self.residual and base.residual is not None:
             raise ConfigError(f"--no-residual: {path} wraps the policy around a controller "
                               "(env_wrapper); expected a file without one")
@@ -609,9 +617,9 @@ def check_run(cfg: TrainConfig) -> Hyperparams:
 
 
 def run_env_kwargs(cfg: TrainConfig, hp: Hyperparams) -> dict[str, Any]:
-    """The env arguments a run trains with: the hyperparameter file's ``env_kwargs`` under the
-    run's own (``--env-kwargs``), merged key by key."""
-    return merged(hp.env_kwargs, cfg.env_kwargs)
+    """The env arguments a run trains with: its ``env_id``'s settings under the hyperparameter
+    file's ``env_kwargs`` under the run's own (``--env-kwargs``), merged key by key."""
+    return version_kwargs(cfg.env_id, merged(hp.env_kwargs, cfg.env_kwargs))
 
 
 def parse_key_values(pairs: Sequence[str], what: str = "--env-kwargs") -> dict[str, Any]:

@@ -40,7 +40,7 @@ import gymnasium as gym
 import numpy as np
 
 from tyrewear_gym.checks import check_fields, field, integer, number
-from tyrewear_gym.drivers import ProfileController
+from tyrewear_gym.drivers import ProfileController, Steering, steering_for
 from tyrewear_gym.envs import EPISODE_WEAR_RATE_MIN_DISTANCE, EnvConfig, RewardWeights
 from tyrewear_gym.physics.constants import M_PER_KM
 from tyrewear_gym.road import Route
@@ -348,8 +348,10 @@ class Trip(NamedTuple):
 
 def drive(env: gym.Env, seed: int, options: Mapping[str, Any] | None, profile: SpeedProfile,
           finish_distance_m: float) -> Trip:
-    """``profile`` driven by ProfileController from ``env.reset(seed=seed, options=options)``."""
-    controller = profile_controller(profile, finish_distance_m)
+    """``profile`` driven by ProfileController from ``env.reset(seed=seed, options=options)``,
+    steering as the env asks (:func:`~tyrewear_gym.drivers.steering_for`)."""
+    controller = profile_controller(profile, finish_distance_m,
+                                    steering_for(env.unwrapped.config))
     obs, info = env.reset(seed=seed, options=dict(options) if options else None)
     done = False
     while not done:
@@ -360,12 +362,15 @@ def drive(env: gym.Env, seed: int, options: Mapping[str, Any] | None, profile: S
                 bool(info["is_success"]))
 
 
-def profile_controller(profile: SpeedProfile, finish_distance_m: float) -> ProfileController:
+def profile_controller(profile: SpeedProfile, finish_distance_m: float,
+                       steering: Steering | None = None) -> ProfileController:
     """The ProfileController that drives ``profile`` (its defaults: capped by the limits and
-    the bends, as the other controllers)."""
+    the bends, as the other controllers), steering with ``steering`` (None: its own path
+    follower, for the road-wheel angle of ``TyreWear-v0``)."""
     return ProfileController(distance_m=profile.distance_m.tolist(),
                              speed_mps=profile.speed_mps.tolist(),
-                             finish_distance=finish_distance_m)
+                             finish_distance=finish_distance_m,
+                             **({} if steering is None else {"steering": steering}))
 
 
 def reward_time_weight(reward: RewardWeights) -> float:
@@ -423,21 +428,25 @@ class Planner:
         self._profiles: dict[tuple[Conditions, float], SpeedProfile] = {}
 
     def start_episode(self, env: gym.Env) -> None:
-        """Plan the episode ``env`` was just reset to: its own car, air and tyres."""
-        self.plan(Conditions.from_env(env), env.unwrapped.config.reward)
+        """Plan the episode ``env`` was just reset to: its own car, air and tyres, steering as
+        the env asks."""
+        config = env.unwrapped.config
+        self.plan(Conditions.from_env(env), config.reward, steering_for(config))
 
     def plan_batch(self, config: EnvConfig) -> None:
         """Plan ``config``'s typical episode (:meth:`Conditions.typical`), for every car of a
         batch at once (they share the road; each has its own payload and air)."""
-        self.plan(Conditions.typical(config), config.reward)
+        self.plan(Conditions.typical(config), config.reward, steering_for(config))
 
-    def plan(self, conditions: Conditions, reward: RewardWeights) -> None:
+    def plan(self, conditions: Conditions, reward: RewardWeights,
+             steering: Steering | None = None) -> None:
         """Drive the optimum of ``conditions`` at ``reward``'s price of a second from now on
-        (the same conditions and price are solved once)."""
+        (the same conditions and price are solved once), steering with ``steering`` (None:
+        :func:`profile_controller`'s)."""
         weight = reward_time_weight(reward)
         profile = self._profiles[(conditions, weight)] = _solved(conditions, weight,
                                                                  self.settings)
-        self._controller = profile_controller(profile, conditions.finish_distance_m)
+        self._controller = profile_controller(profile, conditions.finish_distance_m, steering)
 
     def predict(self, obs: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:

@@ -55,7 +55,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
 
 from tyrewear_gym.checks import check_fields, field, integer, number
-from tyrewear_gym.drivers import CruiseController, EcoController
+from tyrewear_gym.drivers import CruiseController, EcoController, steering_for
 from tyrewear_gym.envs import EnvConfig
 
 from .optimum import FrontUnavailable, Planner, reward_time_weight, unplannable
@@ -183,12 +183,13 @@ def check_teacher(name: str, config: EnvConfig) -> None:
 
 def make_teacher(name: str, config: EnvConfig) -> Policy:
     """The teacher ``name`` as a function from unscaled-to-the-env observations ``(n, OBS_SIZE)``
-    to actions ``(n, 2)`` in [-1, 1]."""
+    to actions ``(n, 2)`` in [-1, 1], steering as the env asks
+    (:func:`~tyrewear_gym.drivers.steering_for`)."""
     check_teacher(name, config)
     if name == "cruise":
-        controller = CruiseController()
+        controller = CruiseController(steering=steering_for(config))
     elif name == "eco":
-        controller = EcoController()
+        controller = EcoController(steering=steering_for(config))
     elif name == "optimum":
         controller = Planner()
         try:

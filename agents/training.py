@@ -199,7 +199,7 @@ def write_run_config(run_dir: Path, cfg: TrainConfig, hp: Hyperparams,
     data = {
         "train": cfg.to_dict(),
         "hyperparams": hp.to_yaml_dict(),
-        "env_id": tyrewear_gym.ENV_ID,
+        "env_id": cfg.env_id,
         # The defaults the env kwargs left alone may change between versions: record them.
         "resolved_env": _resolved_env(cfg, hp),
         "observation": {"size": OBS_SIZE, "names": LAYOUT.names},

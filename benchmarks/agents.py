@@ -6,18 +6,20 @@
 
 Trains each algorithm once per seed with the defaults of ``train.py`` (``ppo`` and ``sac``:
 agents/hyperparams/<algo>.yml, a policy correcting a controller: the planner for PPO, the
-planner's pedal for SAC; ``ppo_plain``: ``train.py --no-residual``, SB3's PPO defaults with no
-controller inside the policy, steering through the speed-dependent gain of
-``agents/hyperparams/ppo_plain.yml``; ``ppo_teacher``: the same cloned from the optimum first,
-``--teacher optimum``), each run a ``train.py`` process of its own, ``--jobs`` of them at a
-time (logs in ``<out>/logs``), timing
-each run, then drives every trained final model, CruiseController, EcoController and the
-planner (ProfileController on each episode's optimum at the reward's own price of a second:
-the return the reward's trade of time against wear gives, :class:`agents.optimum.Planner`) on
-the same held-out episodes with evaluate.py's code: by default on random routes no training saw
-(``--route random``: episode ``k`` on ``random_route(eval_seed + k)``), each with the default
-env's randomised payload and air. Every episode's gap to the optimum is measured against the
-optimum as driven in the env at the agent's own trip time (:mod:`agents.optimum`).
+planner's pedal for SAC; ``ppo_plain``: ``train.py --no-residual``, a policy that drives
+alone, trained on a road per car of the newest ID, ``agents/hyperparams/ppo_plain.yml``'s
+entry for it; ``ppo_teacher``: a policy that drives alone on ``TyreWear-v0``, cloned from the
+optimum first, ``--teacher optimum``), each run a ``train.py`` process of its own, ``--jobs`` of
+them at a time (logs in ``<out>/logs``), timing each run, then drives every trained final
+model, CruiseController, EcoController and the planner (ProfileController on each episode's
+optimum at the reward's own price of a second: the return the reward's trade of time against
+wear gives, :class:`agents.optimum.Planner`) on the same held-out episodes with evaluate.py's
+code, each model in the env it was trained in and beside references driven in that env
+(steering as it asks; their rows are named for the env ID when the models' envs differ). By
+default the episodes are on random routes no training saw (``--route random``: episode ``k``
+on ``random_route(eval_seed + k)``), each with the default env's randomised payload and air.
+Every episode's gap to the optimum is measured against the optimum as driven in the env at the
+agent's own trip time (:mod:`agents.optimum`).
 
 It prints, per algorithm, the mean over seeds and a 95 % interval (Student's t over the seeds'
 means) of the return, the success rate, the trip time, the wear per km, the gap to the optimum
@@ -28,8 +30,8 @@ and the training wall time, then these checks, fixed before any result was seen:
 * every seed's mean gap to the optimum is <= 10 % (the goal is 5 %); a seed none of whose
   episodes has a gap (every trip faster than the fastest optimum ProfileController drives)
   fails it, as unmeasured;
-* training takes at most 5 min for PPO and 15 min for SAC (``ppo_plain``, ``ppo_teacher``:
-  15 min).
+* training takes at most 5 min for PPO and 15 min for SAC (issue 25's budgets; ``ppo_teacher``,
+  whose cloning drives the optimum first: 15 min).
 
 Exit status 0 when every check passes, 1 otherwise. The tables also go to
 ``<out>/benchmark.md``; the README's agents table is that file's.
@@ -52,14 +54,34 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run from a ch
 
 from agents.evaluation import (  # noqa: E402
     RANDOM_ROUTE,
+    Agent,
     Episode,
+    TrainedAgent,
     episode_values,
     evaluate_agents,
+    evaluation_env_kwargs,
     load_trained_agent,
     make_agent,
 )
 from agents.optimum import FrontSettings, OptimumFronts  # noqa: E402
 from agents.training import MODEL_FILE  # noqa: E402
+from tyrewear_gym.drivers import steering_for  # noqa: E402
+from tyrewear_gym.envs import make_config  # noqa: E402
+from tyrewear_gym.envs.versions import VERSIONS  # noqa: E402
+
+#: The hand-written references every env's models are held against.
+REFERENCES = ("cruise", "eco", "planner")
+
+
+def env_groups(models: Mapping[tuple[str, int], TrainedAgent]
+               ) -> dict[str, list[tuple[str, int]]]:
+    """The benchmark's models by the registered ID they were trained on, oldest ID first:
+    each ID's are evaluated in its env, beside references of their own."""
+    groups: dict[str, list[tuple[str, int]]] = {}
+    for key, model in models.items():
+        groups.setdefault(model.env_id, []).append(key)
+    order = list(VERSIONS)
+    return dict(sorted(groups.items(), key=lambda item: order.index(item[0])))
 
 
 class Run(NamedTuple):
@@ -74,11 +96,11 @@ class Run(NamedTuple):
     max_train_s: float | None = None
 
 
-#: Benchmark names and the train.py runs they are; the training budgets are issue 13's.
+#: Benchmark names and the train.py runs they are; the training budgets are issues 13 and 25's.
 RUNS: dict[str, Run] = {
     "ppo": Run("ppo", max_train_s=5 * 60.0), "sac": Run("sac", max_train_s=15 * 60.0),
     "td3": Run("td3"), "a2c": Run("a2c"),
-    "ppo_plain": Run("ppo", residual=False, max_train_s=15 * 60.0),
+    "ppo_plain": Run("ppo", residual=False, max_train_s=5 * 60.0),
     "ppo_teacher": Run("ppo", residual=False, teacher="optimum", max_train_s=15 * 60.0)}
 DEFAULT_RUNS = ("ppo", "sac", "ppo_plain", "ppo_teacher")
 #: Fraction of held-out episodes every seed must finish.
@@ -152,12 +174,14 @@ def table(rows: Mapping[str, Sequence[Mapping[str, float]]]) -> str:
     return "\n".join(out)
 
 
-def checks(rows: Mapping[str, Sequence[Mapping[str, float]]], trained: Sequence[str]
-           ) -> list[tuple[bool, str]]:
-    """The benchmark's pass/fail lines (see the module docstring)."""
-    cruise = rows["cruise"][0]
+def checks(rows: Mapping[str, Sequence[Mapping[str, float]]], trained: Sequence[str],
+           against: Mapping[str, str] | None = None) -> list[tuple[bool, str]]:
+    """The benchmark's pass/fail lines (see the module docstring); ``against``: the row of
+    the cruise each trained entry is held against (default ``"cruise"``), the one driven on
+    its episodes in its env."""
     out = []
     for name in trained:
+        cruise = rows[(against or {}).get(name, "cruise")][0]
         seeds = rows[name]
         success = [s["success"] for s in seeds]
         out.append((all(v >= MIN_SUCCESS for v in success),
@@ -302,28 +326,36 @@ def main(argv: Sequence[str] | None = None) -> int:
                          args.jobs)
     # The planner solves each episode's optimum on the fronts' grid.
     grid = FrontSettings(ds=args.front_ds, dv=args.front_dv, aim=False)
-    references = ("cruise", "eco", "planner")
-    agents = {name: make_agent(name, settings=grid) for name in references}
-    for name in args.algos:
-        for seed in args.seeds:
-            agents[f"{name}_seed{seed}"] = load_trained_agent(
-                run_dir(args.out, name, seed) / MODEL_FILE)
+    models = {(name, seed): load_trained_agent(run_dir(args.out, name, seed) / MODEL_FILE)
+              for name in args.algos for seed in args.seeds}
     # No optimum aimed at each of the many agents' trip times: the front is interpolated.
     fronts = OptimumFronts(grid)
     start = time.perf_counter()
-    results = evaluate_agents(agents, route=args.route, episodes=args.episodes,
-                              seed=args.eval_seed, fronts=fronts)
+    rows: dict[str, list[dict[str, float]]] = {}
+    against: dict[str, str] = {}
+    groups = env_groups(models)
+    for env_id, members in groups.items():
+        # Each env's models are driven in it beside the references, steering as it asks.
+        env_kwargs = evaluation_env_kwargs(
+            {f"{n}_seed{k}": models[(n, k)] for n, k in members}, {}, args.route)
+        steering = steering_for(make_config(route="straight", **env_kwargs))
+        agents: dict[str, Agent] = {
+            ref: make_agent(ref, settings=grid, steering=steering) for ref in REFERENCES}
+        agents.update({f"{n}_seed{k}": models[(n, k)] for n, k in members})
+        results = evaluate_agents(agents, route=args.route, episodes=args.episodes,
+                                  seed=args.eval_seed, fronts=fronts, env_kwargs=env_kwargs)
+        suffix = "" if len(groups) == 1 else f" ({env_id})"
+        for ref in REFERENCES:
+            rows[ref + suffix] = [seed_summary(results[ref])]
+        for name in dict.fromkeys(n for n, _ in members):
+            against[name] = "cruise" + suffix
+            rows[name] = []
+            for seed in args.seeds:
+                summary = seed_summary(results[f"{name}_seed{seed}"])
+                if (name, seed) in timings:
+                    summary["train_s"] = timings[(name, seed)]
+                rows[name].append(summary)
     eval_s = time.perf_counter() - start
-
-    rows: dict[str, list[dict[str, float]]] = {
-        name: [seed_summary(results[name])] for name in references}
-    for name in args.algos:
-        rows[name] = []
-        for seed in args.seeds:
-            summary = seed_summary(results[f"{name}_seed{seed}"])
-            if (name, seed) in timings:
-                summary["train_s"] = timings[(name, seed)]
-            rows[name].append(summary)
     lines = [f"## {args.route}, {args.episodes} held-out episodes from seed {args.eval_seed}, "
              f"seeds {' '.join(map(str, args.seeds))}", "", table(rows), "",
              f"Mean over seeds +- the 95 % interval of that mean (Student's t). The planner "
@@ -331,7 +363,7 @@ def main(argv: Sequence[str] | None = None) -> int:
              f"and fronts took {eval_s / 60:.1f} min ({fronts.solves} optima solved)."]
     results_ok = True
     lines.append("")
-    for ok, line in checks(rows, args.algos):
+    for ok, line in checks(rows, args.algos, against):
         results_ok &= ok
         lines.append(f"- [{'PASS' if ok else 'FAIL'}] {line}")
     text = "\n".join(lines)

@@ -1,12 +1,14 @@
-"""Training env-steps per second of stable-baselines3's PPO and SAC on ``TyreWear-v1``,
-beside the batched env's own rate, in one process.
+"""Training env-steps per second of stable-baselines3's PPO and SAC on the newest ID
+(``TyreWear-v2``) on random roads, a road per car, beside the batched env's own rate, in one
+process.
 
     python benchmarks/training_speed.py [--seconds S] [--torch-threads K] [--rows NAME ...]
 
-Each row trains a fresh model through :class:`agents.vec_env.BatchedVecEnv` (the batched env,
-``TyreWear-v1``'s arguments, SB3's conventions) for whole rollouts (PPO) or a fixed number of
-steps (SAC), after one warm-up ``learn`` of the same size that compiles the step and builds
-the buffers, and prints its env-steps per second. Beside it stand the same batch's own rate
+Each row trains a fresh model through :class:`agents.vec_env.BatchedVecEnv` (the batched env
+with the newest ID's arguments on the training roads, :data:`agents.routes.TRAINING_ROADS`,
+as ``train.py --no-residual`` trains; SB3's conventions) for whole rollouts (PPO) or a fixed
+number of steps (SAC), after one warm-up ``learn`` of the same size that compiles the step and
+builds the buffers, and prints its env-steps per second. Beside it stand the same batch's own rate
 under random actions (no policy, no learning: what the env alone gives) and the env's share of
 the training's time (the steps at the env's own rate over the training's seconds); the rest is
 the policy's forward passes, SB3's rollout bookkeeping and the gradient steps, which the
@@ -40,8 +42,13 @@ import torch  # noqa: E402
 from _timing import seconds  # noqa: E402
 from stable_baselines3 import PPO, SAC  # noqa: E402
 
+import tyrewear_gym  # noqa: E402
+from agents.routes import TRAINING_ROADS  # noqa: E402
 from agents.vec_env import BatchedVecEnv  # noqa: E402
-from tyrewear_gym.envs.versions import v1_kwargs  # noqa: E402
+from tyrewear_gym.envs.versions import version_kwargs  # noqa: E402
+
+#: The batched env's arguments: the newest ID on a road per car.
+ENV_KWARGS = version_kwargs(tyrewear_gym.LATEST_ENV_ID, {"route": TRAINING_ROADS})
 
 
 class Row(NamedTuple):
@@ -69,7 +76,7 @@ ENV_CAR_STEPS = 200_000
 
 def env_rate(cars: int, seed: int = 0) -> float:
     """Car-steps per second of ``BatchedVecEnv.step`` alone under random actions."""
-    venv = BatchedVecEnv(cars, **v1_kwargs({}))
+    venv = BatchedVecEnv(cars, **ENV_KWARGS)
     venv.seed(seed)
     venv.reset()
     rng = np.random.default_rng(seed)
@@ -105,7 +112,7 @@ def _timed(method: Callable[..., Any], into: list[float]) -> Callable[..., Any]:
 
 def training_rate(row: Row, budget_s: float, seed: int = 0) -> Training:
     """``row``'s training over about ``budget_s`` seconds after its warm-up."""
-    venv = BatchedVecEnv(row.cars, **v1_kwargs({}))
+    venv = BatchedVecEnv(row.cars, **ENV_KWARGS)
     kind = PPO if row.algo == "ppo" else SAC
     model = kind("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, **row.kwargs)
     first = seconds(model.learn, row.chunk)  # compiles the step, builds the buffers
@@ -128,7 +135,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--rows", nargs="+", choices=sorted(ROWS), default=list(ROWS))
     args = parser.parse_args(argv)
     torch.set_num_threads(args.torch_threads)
-    print(f"TyreWear-v1 through BatchedVecEnv, {args.torch_threads} torch thread(s), "
+    print(f"{tyrewear_gym.LATEST_ENV_ID} on random roads through BatchedVecEnv, "
+          f"{args.torch_threads} torch thread(s), "
           f"~{args.seconds:g} s a row")
     print(f"{'row':<12} {'cars':>5} {'train steps/s':>14} {'env steps/s':>12} "
           f"{'env':>6} {'collect':>8} {'update':>7}")

@@ -1,14 +1,14 @@
-"""The 5 default episodes of a registered ID (default the newest, ``TyreWear-v2``) that
-docs/MODEL.md sections 13.4 and 13.5 drive each client's policy on, driven by CruiseController
+"""The 5 default episodes of a registered ID (default the newest, ``TyreWear-v3``) that
+docs/MODEL.md sections 13.4 to 13.6 drive each client's policy on, driven by CruiseController
 or by an rl-baselines3-zoo model.
 
     python benchmarks/version_episodes.py                   # CruiseController
     python benchmarks/version_episodes.py --env-id TyreWear-v1
-    python benchmarks/version_episodes.py --zoo logs/ppo/TyreWear-v2_1
+    python benchmarks/version_episodes.py --zoo logs/ppo/TyreWear-v3_1
 
 CruiseController steers as each version asks: its own law in v0, through the gain in v1
-(``PathFollower(full_range_speed=6)``), and in v2 the centreline to the env's lane keeping
-(``LaneTarget()``).
+(``PathFollower(full_range_speed=6)``), and in v2 and v3 the centreline to the env's lane
+keeping (``LaneTarget()``): :func:`tyrewear_gym.drivers.steering_for`.
 
 Seeds 10000-10004 from rest on the default route, as the CleanRL client's own evaluation
 (``benchmarks/clients/cleanrl_ppo_continuous_action.py``) drives them. A zoo model acts on its
@@ -27,7 +27,7 @@ import gymnasium as gym
 import numpy as np
 
 import tyrewear_gym
-from tyrewear_gym.drivers import CruiseController, LaneTarget, PathFollower, Steering
+from tyrewear_gym.drivers import CruiseController, Steering, steering_for
 from tyrewear_gym.envs import make_config
 from tyrewear_gym.envs.versions import VERSIONS, version_kwargs
 from tyrewear_gym.physics.constants import M_PER_KM
@@ -40,10 +40,7 @@ Policy = Callable[[np.ndarray], np.ndarray]
 
 def version_steering(env_id: str) -> Steering:
     """The steering a hand-written driver needs in ``env_id``'s default env."""
-    config = make_config(**version_kwargs(env_id, {}))
-    if config.steering_keeps_lane:
-        return LaneTarget()
-    return PathFollower(full_range_speed=config.steering_full_range_speed)
+    return steering_for(make_config(**version_kwargs(env_id, {})))
 
 
 def cruise_policy(env_id: str) -> Policy:

@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from tyrewear_gym.envs.config import EnvConfig
 from tyrewear_gym.envs.observation import (
     CURVATURE_PREVIEW_M,
     GRADE_PREVIEW_M,
@@ -151,6 +152,15 @@ class LaneTarget:
 
 #: What a controller steers with: its own law, or the env's lane keeping.
 Steering = PathFollower | LaneTarget
+
+
+def steering_for(config: EnvConfig) -> Steering:
+    """The steering a hand-written driver needs in an env of ``config``: the centreline as
+    its offset where the env keeps the lane (``TyreWear-v2``), else the path follower at the
+    env's steering gain (``TyreWear-v0`` and ``-v1``)."""
+    if config.steering_keeps_lane:
+        return LaneTarget()
+    return PathFollower(full_range_speed=config.steering_full_range_speed)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from tyrewear_gym.checks import number
+from tyrewear_gym.drivers import steering_for
 from tyrewear_gym.road import Route
 
 from ..optimum import DrivenFront, FrontUnavailable, Gap, OptimumFronts, profile_controller
@@ -82,7 +83,8 @@ def measure_gaps(results: Mapping[str, Sequence[Episode]], fronts: OptimumFronts
         if target is not None and not unavailable:
             profile, note = fronts.optimum(env, seed, options, target)
             finish = fronts.front(env, seed, options, []).conditions.finish_distance_m
-            ep = run_episode(profile_controller(profile, finish), env, seed, options=options)
+            driver = profile_controller(profile, finish, steering_for(env.unwrapped.config))
+            ep = run_episode(driver, env, seed, options=options)
             optimum.append(dataclasses.replace(ep, gap_note=note))
     out: dict[str, list[Episode]] = {name: [] for name in names}
     for k, (seed, options, _, unavailable) in enumerate(episodes):

@@ -13,8 +13,16 @@ import gymnasium as gym
 import numpy as np
 import yaml
 
-from tyrewear_gym.drivers import CruiseController, EcoController, ProfileController, RandomAgent
+import tyrewear_gym
+from tyrewear_gym.drivers import (
+    CruiseController,
+    EcoController,
+    ProfileController,
+    RandomAgent,
+    Steering,
+)
 from tyrewear_gym.envs import LAYOUT, OBS_SIZE, make_config
+from tyrewear_gym.envs.versions import VERSIONS, version_kwargs
 
 from ..artefact import CONFIG_ENTRY, VECNORMALIZE_ENTRY, read_embedded
 from ..config import ALGORITHMS, Hyperparams, merged, parse_hyperparams
@@ -49,7 +57,8 @@ class TrainedAgent:
     Normalises raw observations with the VecNormalize statistics saved beside the model and
     adds the policy's correction to the base controller when the run was residual (or applies
     its steering gain when it drove alone through one). ``env_kwargs``: the env settings it
-    was trained with, which evaluation drives it in (:mod:`.settings`).
+    was trained with, which evaluation drives it in (:mod:`.settings`); ``env_id``: the
+    registered ID whose settings lie under them.
     """
 
     model: Any
@@ -59,6 +68,7 @@ class TrainedAgent:
     hyperparams: Hyperparams | None = None
     path: Path | None = None
     env_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
+    env_id: str = tyrewear_gym.ENV_ID
 
     def __post_init__(self) -> None:
         residual = self.hyperparams.residual if self.hyperparams else None
@@ -137,13 +147,19 @@ def _obs_statistics(model_path: Path, embedded: bytes | None) -> Any:
 
 def _trained_env_kwargs(model_path: Path, run: Mapping[str, Any], hp: Hyperparams,
                         source: str) -> dict[str, Any]:
-    """The env settings a model was trained with: its hyperparameters' ``env_kwargs`` under its
-    run's own, merged key by key (as :func:`agents.config.run_env_kwargs` made them)."""
+    """The env settings a model was trained with: its env ID's settings under its
+    hyperparameters' ``env_kwargs`` under its run's own, merged key by key (as
+    :func:`agents.config.run_env_kwargs` made them; a run that records no ``env_id`` trained
+    on ``TyreWear-v0``)."""
     own = run["train"].get("env_kwargs") or {}
     if not isinstance(own, Mapping):
         raise ModelLoadError(f"model {model_path}: {source}: train.env_kwargs={own!r}: expected "
-                             "a mapping of TyreWear-v0 arguments")
-    env_kwargs = merged(hp.env_kwargs, own)
+                             "a mapping of env arguments")
+    env_id = run["train"].get("env_id", tyrewear_gym.ENV_ID)
+    if env_id not in VERSIONS:
+        raise ModelLoadError(f"model {model_path}: {source}: train.env_id={env_id!r}: expected "
+                             f"one of {list(VERSIONS)}")
+    env_kwargs = version_kwargs(env_id, merged(hp.env_kwargs, own))
     try:
         make_config(route="straight", **env_kwargs)
     except (TypeError, ValueError) as exc:
@@ -192,18 +208,23 @@ def load_trained_agent(path: str | Path) -> TrainedAgent:
     obs_rms, clip_obs, eps = None, 10.0, 1e-8
     if vn is not None and vn.norm_obs:
         obs_rms, clip_obs, eps = vn.obs_rms, vn.clip_obs, vn.epsilon
-    return TrainedAgent(model, obs_rms, clip_obs, eps, hp, model_path, env_kwargs)
+    return TrainedAgent(model, obs_rms, clip_obs, eps, hp, model_path, env_kwargs,
+                        run["train"].get("env_id", tyrewear_gym.ENV_ID))
 
 
-def make_agent(name: str, seed: int = 0, settings: FrontSettings | None = None) -> Agent:
+def make_agent(name: str, seed: int = 0, settings: FrontSettings | None = None,
+               steering: Steering | None = None) -> Agent:
     """``cruise``, ``eco``, ``random``, ``planner`` (its optimiser's grid from ``settings``)
-    or a path to a model.zip."""
+    or a path to a model.zip. ``steering``: how cruise and eco steer (None: their path
+    follower; :func:`~tyrewear_gym.drivers.steering_for` gives an env's); the planner steers
+    as each episode's env asks."""
+    own = {} if steering is None else {"steering": steering}
     if name == "planner":
         return Planner(settings)
     if name == "cruise":
-        return CruiseController()
+        return CruiseController(**own)
     if name == "eco":
-        return EcoController()
+        return EcoController(**own)
     if name == "random":
         return RandomAgent(seed)
     if name.endswith(".zip") or Path(name).exists():

@@ -34,28 +34,22 @@ TyreWear-v0:
     randomisation: {payload: [0.0, 300.0], initial_speed: [0.0, 25.0], standing_starts: 0.5}
     stall_grace: 3.0
 
-# PPO for TyreWear-v1 with stable-baselines3's defaults throughout and nothing from agents/:
-# v1 holds in the env what the plain policy above needs wrappers and env_kwargs for (steering
-# as a share of grip relative to the road, the stall rule from 3 s, lane shaping;
-# tyrewear_gym/envs/versions.py). As CleanRL does, the zoo normalises the observation and the
-# reward (docs/MODEL.md section 13.4 has the runs):
-#   python -m rl_zoo3.train --algo ppo --env TyreWear-v1 --gym-packages tyrewear_gym \
-#       --conf-file agents/hyperparams/ppo_plain.yml
-TyreWear-v1:
-  n_envs: 1
-  n_timesteps: 1000000
+# PPO for the newest ID, TyreWear-v3, as `train.py --no-residual` trains it by default (a road
+# per car, agents/routes.py's training roads, through the batched env), with nothing from
+# agents/ inside the policy: the env keeps the lane and shapes the reward
+# (tyrewear_gym/envs/versions.py). Many cars and large minibatches, as batched simulators are
+# trained: 64 cars, rollouts of 64 steps (4,096 steps an update, one minibatch), 10 epochs,
+# SB3's defaults otherwise; 4M steps (benchmarks/training_speed.py, row ppo_64, prints the
+# rate). rl-baselines3-zoo users at SB3's defaults: zoo_ppo.yml.
+TyreWear-v3: &batched
+  n_envs: 64
+  n_timesteps: 4000000
   policy: MlpPolicy
+  n_steps: 64
+  batch_size: 4096
+  n_epochs: 10
+  callback: agents.training.TyreMetricsCallback
   normalize: {norm_obs: true, norm_reward: true}
 
-# PPO for TyreWear-v2 (the newest) with stable-baselines3's defaults throughout and nothing
-# from agents/: v2 keeps the lane itself (the steering action is the offset to keep), shapes the
-# reward for braking ahead of lower limits, and lets a car that stops move off again within
-# 3 s (tyrewear_gym/envs/versions.py). Eight envs, as CleanRL's 8-env runs, and the zoo
-# normalises the observation and the reward (docs/MODEL.md section 13.5 has the runs):
-#   python -m rl_zoo3.train --algo ppo --env TyreWear-v2 --gym-packages tyrewear_gym \
-#       --conf-file agents/hyperparams/ppo_plain.yml
-TyreWear-v2:
-  n_envs: 8
-  n_timesteps: 1000000
-  policy: MlpPolicy
-  normalize: {norm_obs: true, norm_reward: true}
+# The same for TyreWear-v2 (train.py --no-residual --env-id TyreWear-v2).
+TyreWear-v2: *batched

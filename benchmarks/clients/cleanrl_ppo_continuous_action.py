@@ -1,4 +1,4 @@
-# CleanRL's ppo_continuous_action.py, as a user of TyreWear-v2 (or any ID) runs it (issue 25, item 1).
+# CleanRL's ppo_continuous_action.py, as a user of TyreWear-v3 (or any ID) runs it (issue 25, item 1).
 #
 # Copied from https://github.com/vwxyzjn/cleanrl (cleanrl/ppo_continuous_action.py at
 # fe8d8a03c41a7ef5b523e2e354bd01c363e786bb), MIT License, Copyright (c) 2019 CleanRL
@@ -11,7 +11,7 @@
 # script prints each (the four tyres' wear per km among it) and how many finished ("EVAL ..."), and writes them to runs/<run>/eval.json.
 #
 #     python benchmarks/clients/cleanrl_ppo_continuous_action.py \
-#         --env-id tyrewear_gym:TyreWear-v2 --no-cuda [--num-envs 8]
+#         --env-id tyrewear_gym:TyreWear-v3 --no-cuda [--num-envs 8]
 #
 # docs and experiment results can be found at https://docs.cleanrl.dev/rl-algorithms/ppo/#ppo_continuous_actionpy
 import os

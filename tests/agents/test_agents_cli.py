@@ -277,3 +277,61 @@ def test_evaluate_refuses_a_folder_it_cannot_write_before_any_episode(capsys, tm
            f"--out {str(out)!r}: {out} cannot be written (Permission denied)",
            main=evaluate_main)
     assert list(out.iterdir()) == []
+
+
+# -- a policy that drives alone: random roads, the newest ID (issue 25 item 2) -----------------
+def test_no_residual_defaults_to_a_road_per_car_on_the_newest_id():
+    import tyrewear_gym
+    from agents.cli import _train_parser, build_train_config
+
+    def cfg(*flags):
+        return build_train_config(_train_parser().parse_args([*flags, "--out", "runs/x"]))
+
+    alone = cfg("--no-residual")
+    assert (alone.route, alone.env_id) == ("random", tyrewear_gym.LATEST_ENV_ID)
+    assert alone.vec_env == "batched" and alone.eval_freq == alone.checkpoint_freq == 500_000
+    assert (cfg().route, cfg().env_id) == ("country", tyrewear_gym.ENV_ID)  # residual: as was
+    given = cfg("--no-residual", "--route", "country", "--env-id", "TyreWear-v0")
+    assert (given.route, given.env_id) == ("country", "TyreWear-v0")
+    # A teacher's demonstrations are driven on one road by an angle-steering driver.
+    taught = cfg("--no-residual", "--teacher", "cruise")
+    assert (taught.route, taught.env_id) == ("country", tyrewear_gym.ENV_ID)
+
+
+def test_an_unknown_env_id_is_refused_naming_the_known_ones(capsys):
+    from agents.config import TrainConfig
+
+    with pytest.raises(ConfigError, match=r"env_id='TyreWear-v9': expected one of "
+                       r"\['TyreWear-v0', "):
+        TrainConfig(env_id="TyreWear-v9")
+    _fails(capsys, ["--env-id", "TyreWear-v9"], "invalid choice: 'TyreWear-v9'")
+
+
+def test_a_model_of_the_newest_id_is_evaluated_in_it_beside_the_controllers(tmp_path):
+    """Trained as train.py --no-residual trains (a road per car, the newest ID), the model
+    carries the ID's settings; cruise and eco are driven beside it steering to the centreline
+    the env's lane keeping holds."""
+    import tyrewear_gym
+    from tyrewear_gym.envs.versions import VERSIONS
+
+    out = tmp_path / "run"
+    assert train_main(["--no-residual", "--timesteps", "64", "--n-envs", "2", "--out", str(out),
+                       "--checkpoint-freq", "64", "--eval-freq", "64", "--eval-episodes", "1",
+                       "--hyperparams", "n_steps=32", "batch_size=64", "n_epochs=1",
+                       "policy_kwargs={net_arch: [4]}", "--no-progress-bar"]) == 0
+    config = yaml.safe_load((out / "config.yaml").read_text())
+    assert config["env_id"] == config["train"]["env_id"] == tyrewear_gym.LATEST_ENV_ID
+    assert config["train"]["route"] == "random"
+    agent = load_trained_agent(out / "model.zip")
+    for key, value in VERSIONS[tyrewear_gym.LATEST_ENV_ID].items():
+        if key != "reward":
+            assert agent.env_kwargs[key] == value
+    assert agent.env_kwargs["reward"]["braking"] == VERSIONS[tyrewear_gym.LATEST_ENV_ID][
+        "reward"]["braking"]
+    results = tmp_path / "o"
+    assert evaluate_main(["--agents", str(out / "model.zip"), "cruise", "eco", "--route",
+                          "straight", "--episodes", "1", "--no-gap", "--no-figures",
+                          "--out", str(results)]) == 0
+    with open(results / "episodes.csv") as f:
+        rows = {row["agent"]: row for row in csv.DictReader(f)}
+    assert rows["cruise"]["success"] in ("True", "1") and rows["eco"]["success"] in ("True", "1")

@@ -151,14 +151,15 @@ def test_zoo_trains_a_policy_cloned_from_a_teacher(tmp_path):
 
 
 def test_zoo_trains_and_enjoys_the_newest_id_at_sb3s_defaults(tmp_path):
-    """The newest ID's (TyreWear-v2) entry of ppo_plain.yml: SB3's PPO at its defaults,
-    nothing from agents/ (the README's command, with a tiny budget on the command line)."""
+    """The newest ID's entry of zoo_ppo.yml: SB3's PPO at its defaults, nothing from agents/
+    (the README's command, with a tiny budget on the command line)."""
     latest = tyrewear_gym.LATEST_ENV_ID
-    entry = load_hyperparams("ppo", HYPERPARAMS_DIR / "ppo_plain.yml", env_id=latest)
+    entry = load_hyperparams("ppo", HYPERPARAMS_DIR / "zoo_ppo.yml", env_id=latest)
     assert entry.to_zoo_dict().get("env_wrapper") is None
+    assert entry.algo_kwargs == {} and entry.policy_kwargs == {}
     common = ["--algo", "ppo", "--env", latest, "--gym-packages", "tyrewear_gym", "-f", "logs"]
     train = _run(["rl_zoo3.train", *common, "--conf-file",
-                  str(HYPERPARAMS_DIR / "ppo_plain.yml"), "-n", "256", "--eval-freq", "-1",
+                  str(HYPERPARAMS_DIR / "zoo_ppo.yml"), "-n", "256", "--eval-freq", "-1",
                   "--seed", "0", "--hyperparams", "n_steps:128", "batch_size:64",
                   "n_epochs:1"], tmp_path)
     assert train.returncode == 0, train.stdout[-3000:] + train.stderr[-3000:]

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from agents.cli import _train_parser, build_train_config
+from agents.cli import FROM_SCRATCH, _train_parser, build_train_config
 from agents.config import TrainConfig
 
 
@@ -23,8 +23,11 @@ def test_each_entry_trains_train_pys_defaults_with_its_flags(bench, name, tmp_pa
     cmd = bench.train_command(name, 2, tmp_path / "run")
     assert Path(cmd[1]).name == "train.py" and Path(cmd[1]).is_file()
     got = build_train_config(_train_parser().parse_args(cmd[2:]))
+    # A policy that drives alone without a teacher trains as train.py's --no-residual does.
+    alone = {} if spec.residual or spec.teacher else FROM_SCRATCH._asdict()
     want = TrainConfig(algo=spec.algo, seed=2, out=str(tmp_path / "run"),
-                       residual=spec.residual, teacher=spec.teacher, progress_bar=False)
+                       residual=spec.residual, teacher=spec.teacher, progress_bar=False,
+                       **alone)
     assert got == want
 
 
@@ -65,3 +68,26 @@ def test_a_failing_job_names_itself_and_its_log_and_the_jobs_done_are_kept(bench
 def test_parallel_must_be_positive(bench):
     with pytest.raises(ValueError, match=r"parallel=0: expected >= 1"):
         bench.run_jobs([], 0, lambda k, s: None)
+
+
+def test_models_are_grouped_by_the_id_they_trained_on_oldest_first(bench):
+    from agents.evaluation import TrainedAgent
+
+    models = {("ppo_plain", 0): TrainedAgent(None, env_id="TyreWear-v3"),
+              ("ppo", 0): TrainedAgent(None), ("ppo", 1): TrainedAgent(None),
+              ("ppo_plain", 1): TrainedAgent(None, env_id="TyreWear-v3")}
+    assert bench.env_groups(models) == {
+        "TyreWear-v0": [("ppo", 0), ("ppo", 1)],
+        "TyreWear-v3": [("ppo_plain", 0), ("ppo_plain", 1)]}
+
+
+def test_each_entry_is_checked_against_the_cruise_of_its_own_env(bench):
+    row = {"success": 1.0, "return": 100.0, "gap": 1.0}
+    rows = {"cruise": [{"return": 50.0}], "cruise (TyreWear-v3)": [{"return": 150.0}],
+            "ppo": [row], "ppo_plain": [row]}
+    out = bench.checks(rows, ["ppo", "ppo_plain"],
+                       {"ppo": "cruise", "ppo_plain": "cruise (TyreWear-v3)"})
+    beats = {line.split(":")[0]: (ok, line) for ok, line in out if "beats cruise" in line}
+    assert beats["ppo"] == (True, "ppo: every seed's return beats cruise's 50.0: 100.0")
+    assert beats["ppo_plain"] == (
+        False, "ppo_plain: every seed's return beats cruise's 150.0: 100.0")

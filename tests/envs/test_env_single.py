@@ -114,7 +114,8 @@ def test_env_checkers_pass_without_warnings(route, env_id):
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_env_checkers_other_modes(kwargs, env_id):
     if kwargs.get("action_mode") == "slip" and env_id == tyrewear_gym.LATEST_ENV_ID:
-        kwargs = {**kwargs, "steering_keeps_lane": False}  # v2 keeps the lane in torque mode
+        # The newest keeps the lane, which steers the torque mode only.
+        kwargs = {**kwargs, "steering_keeps_lane": False, "lane_change_speed": 0.0}
     env = _make_quietly(env_id, route="oval", time_limit=3.0, **kwargs)
     with warnings.catch_warnings():
         warnings.simplefilter("error")

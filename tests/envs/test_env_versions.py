@@ -1,5 +1,5 @@
-"""The registered interfaces: ``TyreWear-v2`` (the newest) and ``TyreWear-v1`` against
-``TyreWear-v0``.
+"""The registered interfaces: ``TyreWear-v3`` (the newest), ``TyreWear-v2`` and ``TyreWear-v1``
+against ``TyreWear-v0``.
 
 v1 departs from v0 only in :data:`~tyrewear_gym.envs.versions.V1_DEFAULTS`: its steering
 action is a share of the steering the car can use at its speed, relative to the road's bend
@@ -7,7 +7,8 @@ under the car (:mod:`tyrewear_gym.envs.steering`), its stall rule applies from 3
 shapes the reward for keeping to the lane (docs/MODEL.md section 13). v2 departs from v0 only
 in :data:`~tyrewear_gym.envs.versions.V2_DEFAULTS`: its steering action is the lateral offset
 a lane-keeping law steers to, and it shapes the reward for braking ahead of lower limits too
-(section 13.5).
+(section 13.5). v3 departs from v2 only in the speed at which the kept offset may move
+(:data:`~tyrewear_gym.envs.versions.V3_DEFAULTS`, section 13.6).
 """
 
 from __future__ import annotations
@@ -22,11 +23,12 @@ from hypothesis import strategies as st
 
 import tyrewear_gym
 from tyrewear_gym.envs import make_config
+from tyrewear_gym.envs.config import NATURALISTIC_LANE_CHANGE_SPEED
 from tyrewear_gym.envs.steering import steering_gain
 from tyrewear_gym.envs.versions import VERSIONS, v1_kwargs, v2_kwargs
 from tyrewear_gym.vehicle import VehicleParams
 
-V1, V2 = "TyreWear-v1", "TyreWear-v2"
+V1, V2, V3 = "TyreWear-v1", "TyreWear-v2", "TyreWear-v3"
 ACTIONS = np.random.default_rng(5).uniform(-1.0, 1.0, (120, 2)).astype(np.float32)
 
 
@@ -185,7 +187,7 @@ def test_a_terminated_episodes_lane_terms_sum_to_zero():
 
 
 def test_the_newest_id_is_the_last_version_and_every_version_is_registered():
-    assert tyrewear_gym.LATEST_ENV_ID == V2 == list(VERSIONS)[-1]
+    assert tyrewear_gym.LATEST_ENV_ID == V3 == list(VERSIONS)[-1]
     for env_id in VERSIONS:
         assert env_id in gym.registry and gym.registry[env_id].vector_entry_point
 
@@ -221,3 +223,61 @@ def test_lane_keeping_refuses_the_settings_it_would_override(setting):
     (name, value), = setting.items()
     with pytest.raises(ValueError, match=rf"steering_keeps_lane=True with {name}="):
         make_config(steering_keeps_lane=True, **setting)
+
+
+# -- TyreWear-v3: the kept offset moves no faster than a lane change --------------------------
+def test_v3_is_v2_with_the_lane_change_speed():
+    v3 = gym.make(V3).unwrapped.config
+    assert v3.lane_change_speed == NATURALISTIC_LANE_CHANGE_SPEED == 0.56
+    assert v3 == make_config(**v2_kwargs({"lane_change_speed": 0.56}))
+
+
+def test_v3s_raw_interface_is_one_keyword_away_and_bit_identical_to_v2():
+    for a, b in zip(_drive(gym.make(V3, lane_change_speed=0.0)), _drive(gym.make(V2)),
+                    strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+@given(actions=st.lists(st.floats(-1.0, 1.0), min_size=1, max_size=40))
+@settings(max_examples=20, deadline=None)
+def test_the_kept_offset_moves_toward_the_action_at_the_lane_change_speed(actions):
+    env = gym.make(V3, route="straight", initial_speed=15.0).unwrapped
+    env.reset(seed=0)
+    step = 0.56 * env.config.control_period
+    kept = 0.0
+    for a in actions:
+        env.step(np.array([0.2, a], dtype=np.float32))
+        kept = min(max(float(np.float32(a)) * 3.0, kept - step), kept + step)
+        assert env.batch.cars.lane_target[0] == pytest.approx(kept, abs=1e-12)
+
+
+def test_a_v3_steering_action_is_still_the_offset_the_car_settles_at():
+    env = gym.make(V3, route="straight", initial_speed=15.0)
+    env.reset(seed=0)
+    for _ in range(200):  # 1.5 m at 0.56 m/s takes 2.7 s
+        *_, info = env.step(np.array([0.2, 0.5], dtype=np.float32))
+    assert info["lateral_offset"] == pytest.approx(1.5, abs=0.05)
+
+
+def test_steering_that_jumps_every_step_barely_moves_a_v3_car():
+    """White noise on the steering for 30 s: v2's car swings out past the road's edge and
+    wears its tyres by the gram, v3's stays within 0.6 m of the centreline."""
+    drives = {}
+    for env_id in (V2, V3):
+        rng = np.random.default_rng(0)
+        env = gym.make(env_id, route="straight", initial_speed=15.0)
+        env.reset(seed=0)
+        widest = 0.0
+        for _ in range(300):
+            *_, info = env.step(np.array([0.2, rng.uniform(-1.0, 1.0)], dtype=np.float32))
+            widest = max(widest, abs(info["lateral_offset"]))
+        drives[env_id] = (widest, float(np.sum(info["wear_mm3"])))
+    assert drives[V2][0] > 3.0 > 0.6 > drives[V3][0]
+    assert drives[V2][1] > 20 * drives[V3][1]
+
+
+def test_a_lane_change_speed_without_lane_keeping_is_refused_naming_it():
+    with pytest.raises(ValueError, match=r"lane_change_speed=0.5 with steering_keeps_lane=False"):
+        make_config(lane_change_speed=0.5)
+    with pytest.raises(ValueError, match="lane_change_speed"):
+        make_config(steering_keeps_lane=True, lane_change_speed=-1.0)

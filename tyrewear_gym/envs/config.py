@@ -39,6 +39,15 @@ MAX_CONTROL_PERIOD: float = 1.0
 #: Highest ``steering_full_range_speed`` accepted, m/s: above the fastest a car drives (70 m/s,
 #: the highest ``initial_speed``) the gain is ~1 everywhere, the raw angle by another name.
 MAX_FULL_RANGE_SPEED: float = 70.0
+#: Lateral speed of the offset the lane keeping holds, m/s (``TyreWear-v3``'s
+#: ``lane_change_speed``): a lane change of naturalistic driving takes 6.28 s on average (s.d.
+#: 2.0 s, 7,192 single lane changes of 16 commuters: S. E. Lee, E. C. B. Olsen and W. W.
+#: Wierwille, "A comprehensive examination of naturalistic lane-changes", NHTSA report DOT HS
+#: 809 702, 2004); across a 3.5 m lane that is 0.56 m/s sideways.
+NATURALISTIC_LANE_CHANGE_SPEED: float = 0.56
+#: Highest ``lane_change_speed`` accepted, m/s: a 3.5 m lane crossed in 0.35 s, ten times
+#: faster than the quickest lane change Lee et al. timed (about 3 s), is no limit at all.
+MAX_LANE_CHANGE_SPEED: float = 10.0
 #: Batch size from which ``threads=None`` runs the batched step on every core: below it,
 #: handing parts to threads costs more than the second core saves (on 2 cores, 512 cars ran
 #: 0.8x as fast on two threads as on one, 1024 cars 1.03-1.2x; ``python
@@ -262,6 +271,12 @@ class EnvConfig:
         tyres cannot give what the law asks (``TyreWear-v2``: True; False, default). It
         replaces the two settings above, which must then be left at their defaults, and has
         no meaning in the slip mode, whose steering is a slip angle.
+    lane_change_speed: m/s, with ``steering_keeps_lane``: the offset the lane keeping holds
+        moves toward the action's at most this fast sideways, as a driver changes lanes
+        (``TyreWear-v3``: :data:`NATURALISTIC_LANE_CHANGE_SPEED`, 0.56; 0, default: it is the
+        action's at once, as in ``TyreWear-v2``). A policy whose steering action jumps from
+        step to step then moves the car by centimetres, not across the road: in v2 such
+        jumps were most of a learnt policy's wear (docs/MODEL.md section 13.6).
     threads: threads the batched step runs its cars on; ``None`` (default): one below
         :data:`PARALLEL_MIN_CARS` cars, one per core from there (threads cost more than they
         save on small batches). The single env always steps on the calling thread. Any count
@@ -295,6 +310,7 @@ class EnvConfig:
                                                     le=MAX_FULL_RANGE_SPEED)
     steering_follows_road: bool = field(False, check=boolean)
     steering_keeps_lane: bool = field(False, check=boolean)
+    lane_change_speed: float = field(0.0, check=number, ge=0.0, le=MAX_LANE_CHANGE_SPEED)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "route", resolve_roads(self.route))
@@ -320,6 +336,11 @@ class EnvConfig:
         """``steering_keeps_lane`` gives the steering action its own meaning: refuse the
         settings it would override, and the slip mode."""
         if not self.steering_keeps_lane:
+            if self.lane_change_speed > 0.0:
+                raise ValueError(f"lane_change_speed={self.lane_change_speed!r} with "
+                                 "steering_keeps_lane=False: it is how fast the offset the "
+                                 "lane keeping holds may move; pass steering_keeps_lane=True, "
+                                 "or leave it at 0")
             return
         overridden = [f"{name}={getattr(self, name)!r}" for name, default in
                       (("steering_full_range_speed", None), ("steering_follows_road", False))

@@ -85,7 +85,9 @@ class Cars(NamedTuple):
     outside the braking shaping's speed band, its state
     (:func:`~tyrewear_gym.envs.shaping.speed_outside_band`; 0 while that shaping is off). still: s
     the car has been slower than the stall speed without a break
-    (:attr:`~tyrewear_gym.envs.config.EnvConfig.stall_time`).
+    (:attr:`~tyrewear_gym.envs.config.EnvConfig.stall_time`). lane_target: m left of the
+    centreline, the offset the lane keeping steers to
+    (:attr:`~tyrewear_gym.envs.config.EnvConfig.lane_change_speed`; 0 while that is off).
     """
 
     time: np.ndarray
@@ -105,6 +107,7 @@ class Cars(NamedTuple):
     curvature: np.ndarray
     outside_band: np.ndarray
     still: np.ndarray
+    lane_target: np.ndarray
 
 
 class StepBuffers(NamedTuple):
@@ -161,7 +164,7 @@ _N_ROUTE_ROWS = len(SAMPLED_FIELDS)
 
 (C_TIME, C_PROGRESS, C_S_LOCAL, C_OFFSET, C_HEADING_ERROR, C_MASS, C_T_AIR, C_ROAD_FACTOR,
  C_SURFACE, C_GRADE, C_ODOMETER, C_REWARD, C_U0, C_U1, C_CURVATURE, C_OUTSIDE_BAND,
- C_STILL) = range(len(Cars._fields))
+ C_STILL, C_LANE_TARGET) = range(len(Cars._fields))
 # Rows of the (3, n) flags buffer and of the (2, n, 4) per-tyre buffer: the wear rate over the
 # last step and the wear before it (from which, and the state, the tyre life is projected when
 # it is asked for: :func:`tyre_life_kernel`).
@@ -227,7 +230,8 @@ def _write_observation(i, scalars, wheels, outputs, cars, tyre_rows, ra, obs, ti
 StepConsts = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples natively
     "StepConsts",
     ["mode", "action_scale_0", "action_scale_1", "dt", "n_substeps", "control_period",
-     "steering_full_range_speed", "steering_follows_road", "steering_keeps_lane"],
+     "steering_full_range_speed", "steering_follows_road", "steering_keeps_lane",
+     "lane_change_step"],
     module=__name__)
 
 #: Everything constant that :func:`env_step_kernel` takes, packed into one float64 array (one
@@ -236,7 +240,7 @@ StepConsts = collections.namedtuple(  # noqa: PYI024 - numba types namedtuples n
 #: vehicle's slip targets given, so that making it does not search the tyre's force peak).
 STEP_RECORDS = PackedRecords(
     "StepRecords",
-    step=StepConsts(TORQUE_MODE, 1.0, 1.0, 0.02, 5, 0.1, 0.0, False, False),
+    step=StepConsts(TORQUE_MODE, 1.0, 1.0, 0.02, 5, 0.1, 0.0, False, False, 0.0),
     vehicle=VehicleParams(abs_slip=-0.1, tc_slip=0.1).consts(),
     tyre=TyreParams().consts(),
     reward=RewardWeights().consts(),
@@ -314,9 +318,15 @@ def _drive_car(i, actions, scalars, wheels, outputs, cars, tyre_rows, records, l
     cars[C_U0, i] = min(max(actions[i, 0], -1.0), 1.0) * st.action_scale_0
     steer = min(max(actions[i, 1], -1.0), 1.0)
     if st.mode == TORQUE_MODE and st.steering_keeps_lane:
-        # The action is the offset to keep, a share of the half width; the law's angle.
+        # The action is the offset to keep, a share of the half width, which moves toward it
+        # by at most a lane change's step (off: at once); the law's angle.
+        target = steer * half_width
+        if st.lane_change_step > 0.0:
+            kept = cars[C_LANE_TARGET, i]
+            target = min(max(target, kept - st.lane_change_step), kept + st.lane_change_step)
+            cars[C_LANE_TARGET, i] = target
         cars[C_U1, i] = lane_keeping_angle_kernel(
-            steer * half_width, cars[C_OFFSET, i], cars[C_HEADING_ERROR, i],
+            target, cars[C_OFFSET, i], cars[C_HEADING_ERROR, i],
             scalars[vs.S_VX, i], cars[C_CURVATURE, i], c.wheelbase, c.lf)
     elif st.mode == TORQUE_MODE:
         cars[C_U1, i] = steering_target(steer * st.action_scale_1, scalars[vs.S_VX, i],
@@ -724,7 +734,8 @@ class CarBatch:
             control_period=float(config.control_period),
             steering_full_range_speed=float(config.steering_full_range_speed or 0.0),
             steering_follows_road=bool(config.steering_follows_road),
-            steering_keeps_lane=bool(config.steering_keeps_lane))
+            steering_keeps_lane=bool(config.steering_keeps_lane),
+            lane_change_step=float(config.lane_change_speed * config.control_period))
         # The step's constants as STEP_RECORDS packs them (writable like every buffer: a
         # read-only array is another type to numba, and a pickle would not keep the flag).
         self._consts = STEP_RECORDS.pack(step=step, vehicle=config.vehicle.consts(),
@@ -869,7 +880,7 @@ class CarBatch:
         cars.t_air[idx] = t_air
         cars.road_factor[idx] = friction
         for name in ("time", "progress", "s_local", "offset", "heading_error", "odometer",
-                     "reward", "u0", "u1", "outside_band", "still"):
+                     "reward", "u0", "u1", "outside_band", "still", "lane_target"):
             getattr(cars, name)[idx] = 0.0
         self.hint[idx] = 0  # the start of the route: a local search finds the car
         self._tyre_rows[:, idx] = 0.0

@@ -26,7 +26,9 @@ In ``TyreWear-v1`` the torque mode's steering angle is further scaled by ``v0^2 
 under the car (``steering_follows_road``; :mod:`tyrewear_gym.envs.steering`). In
 ``TyreWear-v2`` (``steering_keeps_lane``) the torque mode's action 1 is the lateral offset to
 keep, as a share of the road's half width (+1: the left edge), and the angle is what the
-Stanley lane-keeping law asks to reach it (``lane_keeping_angle``).
+Stanley lane-keeping law asks to reach it (``lane_keeping_angle``). In ``TyreWear-v3`` the
+offset the law steers to moves toward the action's at most at ``lane_change_speed`` (0.56 m/s,
+a naturalistic lane change's; ``Cars.lane_target`` holds it).
 
 The maximum drive torque is 2800 N m at the wheels, limited further to 90 kW; braking is 7000 N m
 shared 60/40 front/rear, with ABS on by default (``VehicleParams.abs_enabled``).
@@ -111,7 +113,8 @@ run), ``energy_J``, ``air_temperature``, ``reward_terms`` and ``is_success``.
 | randomisation | payload 0-300 kg | payload, initial tyre temperature, road friction, initial speed ranges |
 | verge_width | 3.0 | m beyond the road's edge before the episode ends |
 | stall_speed, stall_grace, stall_time | 1.0, 10.0, 0.0 | m/s and s of the stall rule (0 m/s: off); a stall is ``stall_time`` s below ``stall_speed`` without a break |
-| steering_full_range_speed, steering_follows_road, steering_keeps_lane | None, False, False | the steering action's meaning (v1: 6.0, True, False; v2: None, False, True) |
+| steering_full_range_speed, steering_follows_road, steering_keeps_lane | None, False, False | the steering action's meaning (v1: 6.0, True, False; v2, v3: None, False, True) |
+| lane_change_speed | 0.0 | m/s the kept offset may move at, with ``steering_keeps_lane`` (0: at once; v3: 0.56) |
 | laps | 1 | laps of a closed route |
 | render_mode | None | "rgb_array" or "human" |
 
@@ -138,11 +141,15 @@ road from the env's generator, one integer draw before the randomisation's;
   bend under the car (``steering_follows_road=True``); the stall rule applies from 3 s; the
   reward's ``lane`` term (100) shapes it for keeping to the centreline (docs/MODEL.md section
   13.4). This class's own defaults stay v0's.
-* v2 (``TyreWear-v2``, the newest): the same dynamics, spaces and weights. The env keeps the
+* v2 (``TyreWear-v2``): the same dynamics, spaces and weights. The env keeps the
   lane: the steering action is the offset to keep (``steering_keeps_lane=True``). The
   ``braking`` shaping (20, floor 0.5) prices heading too fast into a lower limit, and
   crawling; a stall is 3 s below 1 m/s (``stall_time=3``), from 3 s on; the lane shaping as
   v1's (docs/MODEL.md section 13.5).
+* v3 (``TyreWear-v3``, the newest): v2, with the offset the lane keeping holds moving toward
+  the action's no faster than a driver changes lanes (``lane_change_speed=0.56`` m/s): a
+  steering action that jumps from step to step no longer swings the car across the road
+  (docs/MODEL.md section 13.6).
 """
 
 from __future__ import annotations
