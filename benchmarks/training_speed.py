@@ -8,11 +8,14 @@ Each row trains a fresh model through :class:`agents.vec_env.BatchedVecEnv` (the
 with the newest ID's arguments on the training roads, :data:`agents.routes.TRAINING_ROADS`,
 as ``train.py --no-residual`` trains; SB3's conventions) for whole rollouts (PPO) or a fixed
 number of steps (SAC), after one warm-up ``learn`` of the same size that compiles the step and
-builds the buffers, and prints its env-steps per second. Beside it stand the same batch's own rate
-under random actions (no policy, no learning: what the env alone gives) and the env's share of
-the training's time (the steps at the env's own rate over the training's seconds); the rest is
-the policy's forward passes, SB3's rollout bookkeeping and the gradient steps, which the
-shares of ``collect_rollouts`` and ``train`` split. The rows:
+builds the buffers, and prints its env-steps per second. Beside it stand the env's own rate in
+that training (its steps over the seconds spent inside the batched env's ``step_wait``,
+resets included: the episodes the policy drives) and the env's share of the training's time;
+the rest is the policy's forward passes, SB3's rollout bookkeeping and the gradient steps,
+which the shares of ``collect_rollouts`` and ``train`` split. The env is timed in the training
+because its rate depends on how the cars are driven: under random actions most of v3's cars
+stall within seconds, and the reset that draws each one a new random road, not the step, sets
+the rate. The rows:
 
 - ``ppo_default``: PPO at SB3's defaults on one car (2,048-step rollouts, minibatches of 64,
   10 epochs): what CleanRL's and SB3's examples run.
@@ -37,7 +40,6 @@ from typing import Any, NamedTuple
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-import numpy as np  # noqa: E402
 import torch  # noqa: E402
 from _timing import seconds  # noqa: E402
 from stable_baselines3 import PPO, SAC  # noqa: E402
@@ -70,34 +72,21 @@ ROWS: dict[str, Row] = {
     "sac_64": Row("sac", 64, {"batch_size": 256, "learning_starts": 0, "train_freq": 1,
                               "gradient_steps": 1}, 64 * 64),
 }
-#: The env's own rate is taken over at least this many car-steps.
-ENV_CAR_STEPS = 200_000
-
-
-def env_rate(cars: int, seed: int = 0) -> float:
-    """Car-steps per second of ``BatchedVecEnv.step`` alone under random actions."""
-    venv = BatchedVecEnv(cars, **ENV_KWARGS)
-    venv.seed(seed)
-    venv.reset()
-    rng = np.random.default_rng(seed)
-    steps = max(ENV_CAR_STEPS // cars, 20)
-    actions = rng.uniform(-1.0, 1.0, (steps, cars, 2)).astype(np.float32)
-    venv.step(actions[0])  # compiled and warm
-
-    def run() -> None:
-        for a in actions:
-            venv.step(a)
-
-    return steps * cars / seconds(run)
-
-
 class Training(NamedTuple):
-    """A row's training: env-steps per second, and the seconds it spent collecting experience
-    (the env, the policy's forward passes, SB3's bookkeeping) and in the gradient updates."""
+    """A row's training: env-steps per second, the seconds it spent inside the env's step,
+    collecting experience (the env, the policy's forward passes, SB3's bookkeeping) and in the
+    gradient updates, and the training's seconds in all."""
 
     rate: float
+    env_s: float
     collect_s: float
     update_s: float
+    seconds: float
+
+    @property
+    def env_rate(self) -> float:
+        """The env's env-steps per second in this training."""
+        return self.rate * self.seconds / self.env_s
 
 
 def _timed(method: Callable[..., Any], into: list[float]) -> Callable[..., Any]:
@@ -118,13 +107,15 @@ def training_rate(row: Row, budget_s: float, seed: int = 0) -> Training:
     first = seconds(model.learn, row.chunk)  # compiles the step, builds the buffers
     collect: list[float] = []
     update: list[float] = []
+    stepping: list[float] = []
     # Both algorithms' learn() alternate these two methods; timing them splits the loop.
     model.collect_rollouts = _timed(model.collect_rollouts, collect)
     model.train = _timed(model.train, update)
+    venv.step_wait = _timed(venv.step_wait, stepping)
     chunks = max(int(budget_s / max(first, 1e-3)), 1)
     total = chunks * row.chunk
     taken = seconds(lambda: model.learn(total, reset_num_timesteps=False))
-    return Training(total / taken, sum(collect), sum(update))
+    return Training(total / taken, sum(stepping), sum(collect), sum(update), taken)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -143,14 +134,13 @@ def main(argv: list[str] | None = None) -> None:
     for name in args.rows:
         row = ROWS[name]
         train = training_rate(row, args.seconds)
-        env = env_rate(row.cars)
         busy = train.collect_s + train.update_s
-        print(f"{name:<12} {row.cars:>5} {train.rate:>14,.0f} {env:>12,.0f} "
-              f"{train.rate / env:>6.0%} {train.collect_s / busy:>8.0%} "
+        print(f"{name:<12} {row.cars:>5} {train.rate:>14,.0f} {train.env_rate:>12,.0f} "
+              f"{train.env_s / train.seconds:>6.0%} {train.collect_s / busy:>8.0%} "
               f"{train.update_s / busy:>7.0%}")
-    print("env: the share of the training's time the env alone would take (its steps at its "
-          "own rate);\ncollect, update: the shares of collect_rollouts (env, policy, "
-          "bookkeeping) and of the gradient updates.")
+    print("env steps/s, env: the env's own rate in the training (its steps over the seconds "
+          "inside its step_wait)\nand its share of the training's time; collect, update: the "
+          "shares of collect_rollouts (env, policy,\nbookkeeping) and of the gradient updates.")
 
 
 if __name__ == "__main__":

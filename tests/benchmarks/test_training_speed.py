@@ -17,9 +17,12 @@ def test_a_row_trains_whole_rollouts_and_splits_its_time(bench):
     row = bench.Row("ppo", 4, {"n_steps": 16, "batch_size": 64, "n_epochs": 1}, 64)
     out = bench.training_rate(row, budget_s=0.0)
     assert out.rate > 0.0 and out.collect_s > 0.0 and out.update_s > 0.0
+    # The env's time is part of collecting, and its rate above the training's.
+    assert 0.0 < out.env_s < out.collect_s < out.seconds
+    assert out.env_rate > out.rate
 
 
-def test_the_env_rate_is_of_the_newest_ids_batch_on_random_roads(bench, monkeypatch):
+def test_the_rows_train_on_the_newest_ids_batch_on_random_roads(bench, monkeypatch):
     seen = {}
 
     class Recording(bench.BatchedVecEnv):
@@ -28,10 +31,10 @@ def test_the_env_rate_is_of_the_newest_ids_batch_on_random_roads(bench, monkeypa
             super().__init__(n, **kwargs)
 
     monkeypatch.setattr(bench, "BatchedVecEnv", Recording)
-    monkeypatch.setattr(bench, "ENV_CAR_STEPS", 40)
-    assert bench.env_rate(2) > 0.0
+    bench.training_rate(bench.Row("ppo", 2, {"n_steps": 8, "batch_size": 16, "n_epochs": 1},
+                                  16), budget_s=0.0)
     assert seen["steering_keeps_lane"] is True and seen["reward"]["braking"] == 20.0
-    assert isinstance(seen["route"], RandomRoads)
+    assert seen["lane_change_speed"] > 0.0 and isinstance(seen["route"], RandomRoads)
 
 
 def test_every_row_names_an_algorithm_the_script_builds(bench):
