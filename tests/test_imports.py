@@ -1,4 +1,4 @@
-"""The package's import graph: no cycles, and data flows down the layers (ARCHITECTURE.md).
+"""The package's import graph: no cycles, and data flows down the layers (docs/ARCHITECTURE.md).
 
 The graph is read from the source with :mod:`ast`, every ``import`` counted (those inside
 functions too: a lazy import that closes a cycle is still a cycle of meaning), so the test needs
@@ -120,6 +120,7 @@ _ABOVE = {
     "tyrewear_gym.road": ("tyrewear_gym.envs", "tyrewear_gym.vehicle", "tyrewear_gym.studies",
                           "tyrewear_gym.drivers", "agents"),
     "tyrewear_gym.envs": ("tyrewear_gym.studies", "tyrewear_gym.drivers", "agents"),
+    "tyrewear_gym.drivers": ("tyrewear_gym.studies", "agents"),
     "tyrewear_gym": ("agents",),
 }
 
@@ -138,3 +139,11 @@ def test_physics_imports_only_itself_and_the_base():
                    if _in(m, "tyrewear_gym.physics") for n in deps
                    if not _in(n, "tyrewear_gym.physics") and n not in base)
     assert not wrong, wrong
+
+
+def test_the_architecture_doc_draws_every_layer_held_here():
+    doc = (ROOT / "docs" / "ARCHITECTURE.md").read_text()
+    for layer in (*_ABOVE, "tyrewear_gym.studies", "agents"):
+        path = layer.replace(".", "/")
+        drawn = f"{path}.py" if (ROOT / f"{path}.py").is_file() else f"{path}/"
+        assert drawn in doc, f"{layer} ({drawn}) is not drawn in docs/ARCHITECTURE.md"
