@@ -2,7 +2,7 @@
 
     python benchmarks/revision_speed.py [--against REV] [--cars N] [--threads 1 2]
                                         [--rounds K] [--steps S] [--route NAME]
-                                        [--env-step | --single-env]
+                                        [--env-id ID] [--env-step | --single-env]
 
 On a shared machine whose speed drifts by tens of percent within a minute, a benchmark run
 before a change and one after it mostly measure the drift. This script loads both versions of
@@ -17,7 +17,10 @@ included), which runs on the calling thread.
 
 It first checks that the two give bit-identical observations, rewards, info arrays and states
 over a drive with resets on every action mode it times, and says so: a change meant only to be
-faster must print ``identical``.
+faster must print ``identical``. ``--env-id`` makes both revisions' envs with that registered
+ID's settings (this checkout's :data:`~tyrewear_gym.envs.versions.VERSIONS`; default
+``TyreWear-v0``, the classes' own), so that ``REV`` must know them; ``--route random`` gives
+every car a road of its own. An ID that keeps the lane has no slip mode to check.
 """
 
 from __future__ import annotations
@@ -51,6 +54,7 @@ from _timing import in_turns, seconds  # noqa: E402
 
 import tyrewear_gym  # noqa: E402
 from tyrewear_gym.envs import vector_env as current_vector_env  # noqa: E402
+from tyrewear_gym.envs.versions import VERSIONS, version_kwargs  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 PACKAGE = "tyrewear_gym"
@@ -160,15 +164,15 @@ def identical(a: list[np.ndarray], b: list[np.ndarray]) -> bool:
 
 
 def timed_rates(modules: dict[str, ModuleType], n: int, threads: int, route: str, steps: int,
-                rounds: int, env_step: bool) -> dict[str, float]:
+                rounds: int, env_step: bool, **settings: object) -> dict[str, float]:
     """The best car-steps per second of each module's ``CarBatch.step`` (``env_step``: its
-    ``TyreWearVectorEnv.step``), timed in turns."""
+    ``TyreWearVectorEnv.step``) with env ``settings``, timed in turns."""
     actions = np.random.default_rng(0).uniform(-1, 1, size=(steps, n, 2))
     if env_step:
         actions = actions.astype(np.float32)  # the env's action space
     steppers = {}
     for label, module in modules.items():
-        env = module.TyreWearVectorEnv(num_envs=n, route=route, threads=threads)
+        env = module.TyreWearVectorEnv(num_envs=n, route=route, threads=threads, **settings)
         env.reset(seed=0)
         step = env.step if env_step else env.batch.step
         for a in actions[:2]:  # warm-up
@@ -197,6 +201,8 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=10, help="timed rounds; the best counts")
     parser.add_argument("--steps", type=int, default=30, help="steps of a timed round")
     parser.add_argument("--route", default="country", help="route of the cars")
+    parser.add_argument("--env-id", choices=list(VERSIONS), default=tyrewear_gym.ENV_ID,
+                        help="the registered ID whose settings both revisions' envs take")
     which = parser.add_mutually_exclusive_group()
     which.add_argument("--env-step", action="store_true",
                        help="time TyreWearVectorEnv.step (info, autoreset), not CarBatch.step")
@@ -233,19 +239,21 @@ def main() -> None:
             print(f"{'steps/s':>7} {base:>16,.0f} {new:>16,.0f} {new / base:>7.3f}")
             return
         what = "TyreWearVectorEnv.step" if args.env_step else "CarBatch.step"
-        print(f"{what}, {args.against} against this checkout ({tyrewear_gym.__file__}), "
-              f"{args.cars} cars on {args.route}, best of {args.rounds} rounds of {args.steps} "
-              "steps")
-        for mode in ("torque", "slip"):
-            same = identical(drive(old, CHECK_CARS, CHECK_STEPS, action_mode=mode),
-                             drive(current_vector_env, CHECK_CARS, CHECK_STEPS,
-                                   action_mode=mode))
+        settings = version_kwargs(args.env_id, {})
+        print(f"{what} of {args.env_id}, {args.against} against this checkout "
+              f"({tyrewear_gym.__file__}), {args.cars} cars on {args.route}, best of "
+              f"{args.rounds} rounds of {args.steps} steps")
+        modes = ("torque",) if settings.get("steering_keeps_lane") else ("torque", "slip")
+        for mode in modes:
+            kwargs = {**settings, "action_mode": mode, "route": args.route}
+            same = identical(drive(old, CHECK_CARS, CHECK_STEPS, **kwargs),
+                             drive(current_vector_env, CHECK_CARS, CHECK_STEPS, **kwargs))
             print(f"  {mode} actions, {CHECK_CARS} cars, {CHECK_STEPS} steps: "
                   f"{'identical' if same else 'DIFFERENT'}")
         print(f"{'threads':>7} {args.against:>16} {'this checkout':>16} {'ratio':>7}")
         for threads in args.threads:
             rates = timed_rates(modules, args.cars, threads, args.route, args.steps,
-                                args.rounds, args.env_step)
+                                args.rounds, args.env_step, **settings)
             base, new = rates[args.against], rates["this checkout"]
             print(f"{threads:>7} {base:>16,.0f} {new:>16,.0f} {new / base:>7.3f}")
 

@@ -11,12 +11,13 @@ same kind of road for all), the same actions and steps, in turns (``benchmarks/_
 and prints the best rate of each in car-steps per second and its ratio to the shared roads',
 for each of ``--env-ids`` (default ``TyreWear-v0`` and the newest, ``TyreWear-v3``, whose
 braking shaping reads 31 speed limits ahead of each car every step).
-On 2 lightly loaded cores, 1024 cars on roads of their own ran at 0.889 of the shared road's
-rate on ``TyreWear-v0`` and 0.723 on ``TyreWear-v3``: memory traffic, each car reading its own
-table where cars on one road share the cache lines they read (a one-route list family, every
-car on a copy of the country road in its own slot, ran at 0.80 to 0.87 of v0's rate; all slots
-pointed at one copy, 0.975), and in v3 the braking shaping's 31 speed limits a step, each a
-line of the car's own table.
+On 2 lightly loaded cores, 1024 cars on roads of their own ran at 0.76-0.89 of the shared
+road's rate on ``TyreWear-v0`` and 0.76-0.83 on ``TyreWear-v3`` (two runs each; 0.72 on v3
+before its braking envelope read the limits once a run of equal limits): memory traffic, each
+car reading its own table where cars on one road share the cache lines they read (a one-route
+list family, every car on a copy of the country road in its own slot, ran at 0.80 to 0.87 of
+v0's rate; all slots pointed at one copy, 0.975), and in v3 the braking shaping's 31 speed
+limits a step, each a line of the car's own table.
 """
 
 from __future__ import annotations

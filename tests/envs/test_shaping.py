@@ -18,10 +18,48 @@ from tyrewear_gym.envs.shaping import (
     braking_envelope,
     speed_outside_band,
 )
-from tyrewear_gym.road import get_route
+from tyrewear_gym.road import Arc, Route, Straight, get_route, random_route
+from tyrewear_gym.road.projection import sample_profile
 
 COUNTRY = get_route("country")
 STATIONS = np.arange(0.0, BRAKING_LOOK_AHEAD + 1e-9, BRAKING_STATION_SPACING)
+
+
+def envelope_of_every_station(ra, s, a):
+    """The braking envelope's definition, every station read (what it skips must not matter)."""
+    best = math.inf
+    for k in range(len(STATIONS)):
+        d = k * BRAKING_STATION_SPACING
+        limit = sample_profile(ra, s + d).speed_limit
+        best = min(best, math.sqrt(limit * limit + 2.0 * a * d))
+    return best
+
+
+ROADS = {"country": COUNTRY, "city": get_route("city"), "oval": get_route("oval"),
+         "random": random_route(7), "limits": Route(
+             [Straight(120.0, speed_limit=25.0), Straight(3.0), Straight(35.0, speed_limit=8.0),
+              Straight(50.0), Arc(60.0, 60.0, 1, speed_limit=13.0), Straight(200.0)],
+             speed_limit=30.0)}
+
+
+@settings(max_examples=200, deadline=None)
+@given(road=st.sampled_from(sorted(ROADS)), u=st.floats(-0.1, 1.1), a=st.floats(0.0, 8.0))
+def test_the_envelope_skips_only_stations_that_cannot_lower_it(road, u, a):
+    """Bit for bit the least over every station, on loops (wrapping), open roads (clamped past
+    the end), runs shorter than a station's spacing and limits that change mid-interval."""
+    ra = ROADS[road].arrays
+    s = u * ra.length
+    assert braking_envelope(ra, s, a) == envelope_of_every_station(ra, s, a)
+
+
+def test_each_samples_run_of_equal_limits_ends_where_the_limit_next_changes():
+    for route in ROADS.values():
+        limit, end = route.arrays.speed_limit, route.arrays.limit_run_end.astype(int)
+        i = np.arange(len(limit))
+        assert np.all(end >= i) and end[-1] == len(limit) - 1
+        assert all(np.all(limit[k:end[k] + 1] == limit[k]) for k in range(0, len(limit), 7))
+        inner = end[:-1][end[:-1] < len(limit) - 1]
+        assert np.all(limit[inner] != limit[inner + 1])
 
 
 @settings(max_examples=60, deadline=None)

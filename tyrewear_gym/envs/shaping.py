@@ -21,7 +21,8 @@ from __future__ import annotations
 import math
 
 from .._jit import kernel, kernel_inline
-from ..road.projection import sample_profile
+from ..road.projection import locate, row_at
+from ..road.route import R_LIMIT_RUN_END, R_SPEED_LIMIT
 
 #: Spacing of the braking envelope's stations ahead of the car, m.
 BRAKING_STATION_SPACING: float = 10.0
@@ -45,13 +46,33 @@ def braking_envelope(ra, s, deceleration):
     """The braking envelope at ``s`` (m) on the road ``ra``, m/s: the least over stations
     ``d`` = 0, 10, ..., 300 m ahead of ``sqrt(limit(s + d)^2 + 2 a d)``, the speed from which
     braking at ``a = deceleration`` (m/s^2) meets the limit at ``s + d`` (uniform deceleration,
-    ``v^2 = v_limit^2 + 2 a d``). Past the end of an open route the last sample's limit holds."""
+    ``v^2 = v_limit^2 + 2 a d``). Past the end of an open route the last sample's limit holds.
+
+    Limits come in runs of equal samples (``RouteArrays.limit_run_end``). A station inside a
+    run reads exactly the run's limit, so every later station of the same run gives a larger
+    candidate and is passed over unread: the least is that of every station read, bit for bit
+    (``tests/envs/test_shaping.py``), from one or two table reads a run instead of one a
+    station. On a road of its own per car each read is a cache line of that car's table
+    (``benchmarks/route_bank.py``)."""
+    table = ra.table
     best = math.inf
-    for k in range(_N_BRAKING_STATIONS):
+    k = 0
+    while k < _N_BRAKING_STATIONS:
         d = k * BRAKING_STATION_SPACING
-        limit = sample_profile(ra, s + d).speed_limit
+        i, t = locate(ra, s + d)
+        limit = row_at(ra, R_SPEED_LIMIT, i, t)
         best = min(best, math.sqrt(limit * limit + 2.0 * deceleration * d))
+        k += 1
+        if table[R_SPEED_LIMIT, i + 1] == table[R_SPEED_LIMIT, i]:
+            # Samples i to end hold one limit: a station in intervals i to end - 1 reads it.
+            end = table[R_LIMIT_RUN_END, i]
+            while k < _N_BRAKING_STATIONS:
+                j, _ = locate(ra, s + k * BRAKING_STATION_SPACING)
+                if j < i or j + 1 > end:
+                    break
+                k += 1
     return best
+
 
 
 @kernel

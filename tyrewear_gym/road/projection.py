@@ -130,6 +130,21 @@ def sample_profile(ra, s):
 
 
 @kernel
+def locate(ra, s):
+    """The sample interval ``i`` and the fraction ``t`` of it at which every sampler reads the
+    route at ``s`` (m): closed routes wrap, open ones clamp (a ``s`` that is not finite gives
+    0 and NaN)."""
+    return _locate(ra, s)
+
+
+@kernel
+def row_at(ra, row, i, t):
+    """Row ``row`` of the route's table at fraction ``t`` of interval ``i`` (:func:`locate`),
+    interpolated as every sampler interpolates it."""
+    return _lerp(ra.table, row, i, t)
+
+
+@kernel
 def sample_scalar(ra, s):
     """The route at ``s`` (m): a :class:`RoutePoint` (x, y, z in m, heading in rad in
     (-pi, pi], and the :class:`RouteSample` there)."""

@@ -69,14 +69,16 @@ _DEFINITION = (
 )  # fmt: skip
 
 
-#: Rows of :attr:`RouteArrays.table`, the quantities sampled along the route.
+#: Rows of :attr:`RouteArrays.table`, the quantities sampled along the route, and one derived
+#: from them: ``limit_run_end``, the index of the last sample of the run of equal speed limits
+#: each sample is in (what lets the braking envelope skip the rest of a run).
 #: New rows go at the end, so the existing row constants keep their values.
 SAMPLED_FIELDS: tuple[str, ...] = ("s", "x", "y", "heading", "curvature", "speed_limit",
-                                   "friction", "z", "grade")
+                                   "friction", "z", "grade", "limit_run_end")
 # Compiled code indexes ``ra.table[R_X, i]``: numba reference-counts every array of a tuple
 # each time the tuple is passed on, so a route of one table is cheap to pass to the projection.
 (R_S, R_X, R_Y, R_HEADING, R_CURVATURE, R_SPEED_LIMIT, R_FRICTION, R_Z,
- R_GRADE) = range(len(SAMPLED_FIELDS))
+ R_GRADE, R_LIMIT_RUN_END) = range(len(SAMPLED_FIELDS))
 
 
 def _row(index: int, doc: str) -> property:
@@ -87,13 +89,13 @@ def _row(index: int, doc: str) -> property:
 class RouteArrays(NamedTuple):
     """A route's samples and scalars, plain enough for numba kernels.
 
-    ``table`` is a read-only float64 array ``(9, n_samples)`` sampled at ``s = i * ds``, its
+    ``table`` is a read-only float64 array ``(10, n_samples)`` sampled at ``s = i * ds``, its
     rows :data:`SAMPLED_FIELDS`; in Python each row also reads as an attribute (``ra.x``).
     """
 
     table: np.ndarray  #: rows s (m), x (m), y (m), heading (continuous, rad), curvature (1/m,
     #: positive = left), speed limit (m/s), road friction factor (-), elevation z (m), grade
-    #: dz/ds (rise over run, -)
+    #: dz/ds (rise over run, -), the last sample of each sample's run of equal limits (-)
     length: float  #: total length, m
     ds: float  #: sample spacing, m
     closed: bool  #: whether ``s`` wraps modulo ``length``
@@ -112,6 +114,8 @@ class RouteArrays(NamedTuple):
     friction = _row(R_FRICTION, "Road friction factor, -.")
     z = _row(R_Z, "Elevation of the centreline, m.")
     grade = _row(R_GRADE, "Grade dz/ds, rise over run, - (positive uphill).")
+    limit_run_end = _row(R_LIMIT_RUN_END, "Index of the last sample of the run of equal speed "
+                         "limits each sample is in (a float, as the table's).")
 
 
 def wrap_angle_np(angle: np.ndarray) -> np.ndarray:
@@ -250,7 +254,7 @@ class Route:
         n_intervals = max(1, math.ceil(length / self.sample_spacing))
         # The rows are filled in place: a long route's table is hundreds of megabytes.
         table = np.empty((len(SAMPLED_FIELDS), n_intervals + 1))
-        s, x, y, heading, curvature, limit, mu, z, grade = table
+        s, x, y, heading, curvature, limit, mu, z, grade, run_end = table
         s[:] = np.linspace(0.0, length, n_intervals + 1)
         # Sample i belongs to the segment whose [start, end) holds it; the end to the last one.
         # The samples are sorted, so segment j's are the slice first[j]:first[j + 1]: the cost
@@ -269,6 +273,9 @@ class Route:
             limit[part] = self.speed_limit if seg.speed_limit is None else seg.speed_limit
             mu[part] = self.friction if seg.friction is None else seg.friction
             px, py, ph = float(gx[-1]), float(gy[-1]), ph + float(lh[-1])
+        # Each sample's run of equal limits ends at the first sample before a change, or last.
+        ends = np.append(np.flatnonzero(limit[1:] != limit[:-1]), n_intervals)
+        run_end[:] = ends[np.searchsorted(ends, np.arange(n_intervals + 1), side="left")]
         z[:], grade[:] = self.elevation.elevation(s), self.elevation.grade(s)
         if self.closed:
             self._close(s, x, y, heading, length, (px, py, ph))
